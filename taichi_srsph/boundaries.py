@@ -1,0 +1,291 @@
+"""Boundary hooks a scene opts into: periodic axes and reflecting walls made of mirror ghosts.
+
+Both are *image* boundaries: each step, every real particle (and every ghost made by an earlier
+boundary) that lies within the interaction range r of a boundary element gets an image
+x' = R x + b, v' = R v (spatial components; extra velocity components are copied), carrying the
+same n, P, h, V, N, ν.  Images enter every sum (V*_p, V_p, gradients, forces, method spec §7).
+
+* :class:`Periodic` — translation by ±L along an axis (and the corner images for two axes).
+* :class:`Walls` — specular reflection across wall segments (a polyline or polygon, each segment
+  with the unit normal pointing into the fluid), plus a point reflection at each concave corner.
+  The pair Riemann problem between a particle and its mirror image is then exactly a reflecting
+  wall (v^n_L = −v^n_R).  As a last line of defence a particle that would end a step behind a
+  segment is reflected back (specular), so no particle ever crosses a wall.
+
+Ghost generation is a serialised loop, so the ghost order — and with it every sum — is
+deterministic.  Ghost slots follow the real particles; capacity is fixed at set-up from the
+initial particles (a clear error, never a silent overflow, if it is ever exceeded).
+"""
+import math
+
+import numpy as np
+import taichi as ti
+
+from .kernel import CUTOFF
+from .state import FLUID, GHOST
+
+INF = 1e30
+
+
+class BoundaryError(RuntimeError):
+    pass
+
+
+@ti.data_oriented
+class ImageBoundary:
+    """A set of affine images, each selected by up to two slabs and one extent condition.
+
+    Image k applies to x when, for each slab (q, m): 0 ≤ (x−q)·m < r, and for the extent
+    (q, u, L): 0 ≤ (x−q)·u ≤ L.  Unused slabs/extents have m = 0 / L = INF."""
+
+    conservative = False
+
+    def __init__(self, dim: int, images: list):
+        self.dim = dim
+        self.images = images
+        k = max(1, len(images))
+        self.R = ti.Matrix.field(dim, dim, ti.f64, shape=k)
+        self.b = ti.Vector.field(dim, ti.f64, shape=k)
+        self.q = ti.Vector.field(dim, ti.f64, shape=(k, 3))
+        self.m = ti.Vector.field(dim, ti.f64, shape=(k, 3))
+        self.L = ti.field(ti.f64, shape=k)
+        self.depth = ti.field(ti.f64, shape=k)  # ghosts only within this distance of the element
+        self.nimg = len(images)
+        R = np.zeros((k, dim, dim)); b = np.zeros((k, dim))
+        q = np.zeros((k, 3, dim)); m = np.zeros((k, 3, dim)); L = np.full(k, INF)
+        depth = np.full(k, INF)
+        for i, img in enumerate(images):
+            R[i], b[i] = img["R"], img["b"]
+            depth[i] = img.get("depth", INF)
+            for s, (qq, mm) in enumerate(img.get("slabs", [])):
+                q[i, s], m[i, s] = qq, mm
+            if "extent" in img:
+                q[i, 2], m[i, 2], L[i] = img["extent"]
+        self.R.from_numpy(R); self.b.from_numpy(b); self.q.from_numpy(q)
+        self.m.from_numpy(m); self.L.from_numpy(L); self.depth.from_numpy(depth)
+        self._host = (R, b, q, m, L)
+        self._depth = depth
+        self.g0 = self.g1 = 0
+
+    # ---- host-side selection (capacity estimate) ------------------------------------------
+    def _select_np(self, x, r):
+        R, b, q, m, L = self._host
+        total = 0
+        for k in range(self.nimg):
+            ok = np.ones(len(x), bool)
+            for s in range(2):
+                if np.any(m[k, s]):
+                    d = (x - q[k, s]) @ m[k, s]
+                    ok &= (d >= 0) & (d < min(r, self._depth[k]))
+            if L[k] < INF:
+                t = (x - q[k, 2]) @ m[k, 2]
+                ok &= (t >= 0) & (t <= L[k])
+            total += int(ok.sum())
+        return total
+
+    def ghost_capacity(self, setup, numerics) -> int:
+        r = self.reach(numerics) * numerics.h_cap * float(np.max(setup.h0))
+        return 2 * self._select_np(np.asarray(setup.x, float).reshape(len(setup.x), -1), r) + 256
+
+    @staticmethod
+    def reach(numerics) -> float:
+        """Largest interaction range in units of h: the C_smooth sum (3 C_smooth h) or forces."""
+        return max(CUTOFF["density"] * numerics.c_smooth, CUTOFF["force"])
+
+    # ---- device kernels -----------------------------------------------------------------
+    @ti.func
+    def selects(self, k, xi, r):
+        ok = True
+        for s in ti.static(range(2)):
+            mm = self.m[k, s]
+            if mm.norm_sqr() > 0.0:
+                d = (ti.cast(xi, ti.f64) - self.q[k, s]).dot(mm)
+                if d < 0.0 or d >= ti.min(r, self.depth[k]):
+                    ok = False
+        if self.L[k] < INF:
+            t = (ti.cast(xi, ti.f64) - self.q[k, 2]).dot(self.m[k, 2])
+            if t < 0.0 or t > self.L[k]:
+                ok = False
+        return ok
+
+    @ti.kernel
+    def _make(self, s: ti.template(), n_from: ti.i32, start: ti.i32, r: ti.f64) -> ti.i32:
+        ti.loop_config(serialize=True)  # deterministic ghost order
+        cap = s.capacity
+        count = start
+        for i in range(n_from):
+            for k in range(self.nimg):
+                if self.selects(k, s.x[i], r):
+                    if count < cap:
+                        s.src[count] = i
+                        s.tr[count] = k
+                        s.kind[count] = GHOST
+                        s.pid[count] = -1 - s.pid[i]
+                        xg = self.R[k] @ ti.cast(s.x[i], ti.f64) + self.b[k]
+                        s.x[count] = ti.cast(xg, s.real)
+                    count += 1
+        return count
+
+    @ti.kernel
+    def _refresh(self, s: ti.template(), g0: ti.i32, g1: ti.i32):
+        for g in range(g0, g1):
+            i, k = s.src[g], s.tr[g]
+            Rk = ti.cast(self.R[k], s.real)
+            for name in ti.static(("e", "nu", "h", "n", "p", "lorentz", "V", "N", "H", "cs", "Vstar")):
+                getattr(s, name)[g] = getattr(s, name)[i]
+            vi, Si = s.vel[i], s.S[i]
+            for a in ti.static(range(self.dim)):
+                va, Sa = 0.0, 0.0
+                for c in ti.static(range(self.dim)):
+                    va += Rk[a, c] * vi[c]
+                    Sa += Rk[a, c] * Si[c]
+                s.vel[g][a] = va
+                s.S[g][a] = Sa
+            for a in ti.static(range(self.dim, s.vdim)):
+                s.vel[g][a] = vi[a]
+                s.S[g][a] = Si[a]
+
+    def make_ghosts(self, sim):
+        s = sim.state
+        h_max = sim.hydro.h_extreme(s.n_total)
+        r = self.reach(sim.numerics) * h_max
+        self.g0 = s.n_total
+        count = self._make(s, s.n_total, s.n_total, r)
+        if count > s.capacity:
+            raise BoundaryError(f"{count - s.n_real} boundary ghosts exceed the capacity "
+                                f"{s.capacity - s.n_real}; lower h_cap or the resolution")
+        self.g1 = s.n_total = count
+        self._refresh(s, self.g0, self.g1)
+
+    def refresh_ghosts(self, sim):
+        if self.g1 > self.g0:
+            self._refresh(sim.state, self.g0, self.g1)
+
+    def after_step(self, sim, dt):
+        pass
+
+
+class Periodic(ImageBoundary):
+    """Periodic along the given axes of the box ((lo, hi) per axis)."""
+
+    conservative = True
+
+    def __init__(self, dim: int, box, axes):
+        self.box, self.axes = box, tuple(axes)
+        images = []
+        shifts = []
+        for a in self.axes:
+            lo, hi = box[a]
+            e = np.eye(dim)[a]
+            shifts.append([(+(hi - lo) * e, (lo * e, e)), (-(hi - lo) * e, (hi * e, -e))])
+        for combo_len in range(1, len(shifts) + 1):
+            import itertools
+
+            for axes_combo in itertools.combinations(range(len(shifts)), combo_len):
+                for choice in itertools.product(*[shifts[i] for i in axes_combo]):
+                    b = sum(c[0] for c in choice)
+                    images.append({"R": np.eye(dim), "b": b, "slabs": [c[1] for c in choice]})
+        super().__init__(dim, images)
+        lo = np.zeros(dim); span = np.full(dim, INF)
+        for a in self.axes:
+            lo[a], span[a] = box[a][0], box[a][1] - box[a][0]
+        self._lo, self._span = lo, span
+        self.wrap_lo = ti.Vector.field(dim, ti.f64, shape=())
+        self.wrap_span = ti.Vector.field(dim, ti.f64, shape=())
+        self.wrap_lo[None], self.wrap_span[None] = lo, span
+
+    @ti.kernel
+    def _wrap(self, s: ti.template(), n: ti.i32):
+        for i in range(n):
+            for a in ti.static(range(self.dim)):
+                span = self.wrap_span[None][a]
+                if span < INF:
+                    lo = self.wrap_lo[None][a]
+                    x = ti.cast(s.x[i][a], ti.f64)
+                    if x < lo:
+                        s.x[i][a] = ti.cast(x + span, s.real)
+                    elif x >= lo + span:
+                        s.x[i][a] = ti.cast(x - span, s.real)
+
+    def after_step(self, sim, dt):
+        self._wrap(sim.state, sim.state.n_real)
+
+
+class Walls(ImageBoundary):
+    """Reflecting walls: ``segments`` is a list of (p0, p1, normal_into_fluid[, depth]) — depth is
+    the wall's thickness behind the segment, beyond which no ghost is placed (so images of gas on
+    one side of a thin wall never reach the other side); ``corners`` a list of (point, n1, n2)
+    concave corners (interior angle 90°) that get a point-reflection image."""
+
+    def __init__(self, dim: int, segments, corners=(), infinite=()):
+        if dim != 2:
+            raise ValueError("wall segments are 2D; 1D tubes use frozen buffers")
+        images = []
+        self.segments = []
+        for idx, seg in enumerate(segments):
+            p0, p1, nrm = (np.asarray(v, float) for v in seg[:3])
+            depth = float(seg[3]) if len(seg) > 3 else INF
+            nrm = nrm / np.linalg.norm(nrm)
+            u = p1 - p0
+            L = float(np.linalg.norm(u))
+            u = u / L
+            R = np.eye(2) - 2.0 * np.outer(nrm, nrm)
+            b = 2.0 * (p0 @ nrm) * nrm
+            img = {"R": R, "b": b, "slabs": [(p0, nrm)], "depth": depth}
+            if idx not in infinite:
+                img["extent"] = (p0, u, L)
+            images.append(img)
+            self.segments.append((p0, p1, nrm))
+        for c, n1, n2 in corners:
+            c = np.asarray(c, float)
+            images.append({"R": -np.eye(2), "b": 2.0 * c,
+                           "slabs": [(c, np.asarray(n1, float)), (c, np.asarray(n2, float))]})
+        super().__init__(dim, images)
+        k = max(1, len(self.segments))
+        self.seg = ti.Vector.field(6, ti.f64, shape=k)  # p0, p1, n
+        arr = np.zeros((k, 6))
+        for i, (p0, p1, nrm) in enumerate(self.segments):
+            arr[i] = np.concatenate([p0, p1, nrm])
+        self.seg.from_numpy(arr)
+        self.nseg = len(self.segments)
+
+    def polylines(self):
+        """Wall segments as (2, 2) arrays for drawing."""
+        return [np.array([p0, p1]) for p0, p1, _ in self.segments]
+
+    @ti.kernel
+    def _no_crossing(self, s: ti.template(), n: ti.i32, dt: ti.f64) -> ti.i32:
+        """Reflect a particle that moved from the fluid side of a segment to behind it."""
+        hits = 0
+        for i in range(n):
+            if s.kind[i] == FLUID:
+                for k in range(self.nseg):
+                    sg = self.seg[k]
+                    p0 = ti.Vector([sg[0], sg[1]])
+                    p1 = ti.Vector([sg[2], sg[3]])
+                    nrm = ti.Vector([sg[4], sg[5]])
+                    x1 = ti.Vector([ti.cast(s.x[i][0], ti.f64), ti.cast(s.x[i][1], ti.f64)])
+                    v = ti.Vector([ti.cast(s.vel[i][0], ti.f64), ti.cast(s.vel[i][1], ti.f64)])
+                    x0 = x1 - v * dt
+                    d0 = (x0 - p0).dot(nrm)
+                    d1 = (x1 - p0).dot(nrm)
+                    if d0 >= 0.0 and d1 < 0.0:
+                        # crossing point inside the segment?
+                        f = d0 / (d0 - d1)
+                        xc = x0 + f * (x1 - x0)
+                        u = p1 - p0
+                        t = (xc - p0).dot(u) / u.norm_sqr()
+                        if 0.0 <= t <= 1.0:
+                            xr = x1 - 2.0 * d1 * nrm
+                            s.x[i][0] = ti.cast(xr[0], s.real)
+                            s.x[i][1] = ti.cast(xr[1], s.real)
+                            # specular reflection of S (so that v follows at the next recovery)
+                            Sn = ti.cast(s.S[i][0], ti.f64) * nrm[0] + ti.cast(s.S[i][1], ti.f64) * nrm[1]
+                            if Sn < 0.0:
+                                s.S[i][0] = ti.cast(s.S[i][0] - 2.0 * Sn * nrm[0], s.real)
+                                s.S[i][1] = ti.cast(s.S[i][1] - 2.0 * Sn * nrm[1], s.real)
+                            hits += 1
+        return hits
+
+    def after_step(self, sim, dt):
+        self.crossings = getattr(self, "crossings", 0) + self._no_crossing(sim.state, sim.state.n_real, dt)

@@ -1,0 +1,101 @@
+"""Command line: a thin argparse front end over the library (design.md §2).
+
+    python -m taichi_srsph list
+    python -m taichi_srsph scene NAME [--set key=value ...] [--arch ...] [--precision ...]
+                                      [--out DIR] [--t-end T] [--no-movie] [--quiet]
+
+A user mistake (unknown scene or key, invalid value, unavailable backend) is answered with one
+line on stderr and exit status 2, before anything is written.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from .config import ConfigError, parse_set_args
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit 2
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="python -m taichi_srsph", description="Special-relativistic Godunov SPH on Taichi")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    sub.add_parser("list", help="list the scenes")
+    sc = sub.add_parser("scene", help="run a scene to its end")
+    sc.add_argument("name")
+    sc.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
+                    help="override a scene or numerics parameter (repeatable)")
+    sc.add_argument("--arch", choices=("cpu", "cuda", "vulkan", "auto"), default=None)
+    sc.add_argument("--precision", choices=("f32", "f64"), default=None)
+    sc.add_argument("--out", default=None, help="output directory (default runs/NAME)")
+    sc.add_argument("--t-end", type=float, default=None)
+    sc.add_argument("--no-movie", action="store_true")
+    sc.add_argument("--quiet", action="store_true")
+    sh = sub.add_parser("params", help="list the parameters of a scene with defaults")
+    sh.add_argument("name")
+    return p
+
+
+def _list():
+    from .scene import registry
+
+    scenes = registry()
+    width = max(len(n) for n in scenes)
+    for name in sorted(scenes):
+        print(f"{name:<{width}}  {scenes[name].description}")
+    return 0
+
+
+def _params(name):
+    from .config import NUMERICS
+    from .scene import get
+
+    scene = get(name)
+    for title, table in (("scene", scene.all_params()), ("numerics", NUMERICS)):
+        print(f"[{title}]")
+        for key, prm in table.items():
+            print(f"  {key} = {prm.default!r}   ({prm.allowed()}) {prm.help}")
+    return 0
+
+
+def _scene(args):
+    from . import backend, runner
+
+    overrides = parse_set_args(args.sets)
+    for flag, key in ((args.arch, "arch"), (args.precision, "precision"), (args.t_end, "t_end")):
+        if flag is not None:
+            overrides[key] = flag
+    out = Path(args.out) if args.out else Path("runs") / args.name
+    plan = runner.prepare(args.name, overrides, out=out, movie=not args.no_movie, quiet=args.quiet)
+    try:
+        backend.resolve_arch(plan.numerics.arch)
+    except backend.BackendUnavailable as err:
+        raise ConfigError(str(err)) from None
+    result = runner.execute(plan)
+    s = result.summary
+    if not args.quiet:
+        print(f"{s['scene']}: {s['status']} at t = {s['time']:.6g} after {s['steps']} steps, "
+              f"{s['wall_seconds']:.1f} s wall, {s['particle_steps_per_second'] or 0:.3g} particle-steps/s; "
+              f"outputs in {out}", file=sys.stderr)
+    if s["status"] == "failed":
+        print(f"error: {s['message']}", file=sys.stderr)
+        return 1
+    return 130 if s["status"] == "interrupted" else 0
+
+
+def main(argv=None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        if args.command == "list":
+            return _list()
+        if args.command == "params":
+            return _params(args.name)
+        return _scene(args)
+    except ConfigError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2

@@ -1,0 +1,305 @@
+"""SRGSPH passes: smoothing length, volume and density, primitives, gradients, pair forces.
+
+Equation references are to Kitajima, Inutsuka & Seno 2025 (KIS25) and to the method spec
+(``srgsph-method.md``, §n).  Every pass loops, for each particle i, over the cells of a stencil
+of the neighbour grid; all choices (dimension, Riemann solver, V² interpolation, reconstruction,
+switch sign) are bound at compile time with ``ti.static``.
+
+Pair forces (§2.5), with r_ij = xᵢ − xⱼ, e_ij = r_ij/|r_ij|,
+K_ij = W(r,√2hᵢ)/hᵢ² + W(r,√2hⱼ)/hⱼ²  and  V²ᵢⱼ = ½[V²ᵢⱼ(hᵢ) + V²ᵢⱼ(hⱼ)]:
+
+    νᵢ dSᵢ/dt = Σⱼ P*ᵢⱼ V²ᵢⱼ K_ij r_ij,       νᵢ deᵢ/dt = Σⱼ P*ᵢⱼ v*ᵢⱼ |r_ij| V²ᵢⱼ K_ij.
+
+Each unordered pair is evaluated in a canonical orientation (lower slot index = "right" state),
+so the terms seen by i and by j are bitwise negatives of each other: Σν S and Σν e are conserved
+to round-off for any Δt and any h.
+"""
+
+import math
+
+import taichi as ti
+
+from . import con2prim, kernel
+from .state import FLUID, GHOST
+
+R_DENS = kernel.CUTOFF["density"]
+R_FORCE = kernel.CUTOFF["force"]
+
+
+@ti.data_oriented
+class Hydro:
+    def __init__(self, state, grid, numerics, gamma_ad: float, solver):
+        self.s, self.g, self.num = state, grid, numerics
+        self.dim, self.vdim = state.dim, state.vdim
+        self.gamma_ad = float(gamma_ad)
+        self.solver = solver  # a ti.func with the registry's pair signature
+        self.h_max_abs = ti.field(state.real, shape=())  # cap on h (free edges)
+        self.h_max_abs[None] = 1e30
+        self.red = ti.field(state.real, shape=())
+        self.red_i = ti.field(ti.i32, shape=())
+
+    # ---- smoothing length (KIS25 §2.3, method spec §2.3) ------------------------------------
+    @ti.kernel
+    def smoothing_length(self, count: ti.i32) -> ti.f64:
+        """One update hᵢ ← η V*ᵢ^{1/d}, V*ᵢ = [Σⱼ W(xᵢ−xⱼ, C_smooth hᵢ)]⁻¹ (fluid particles).
+
+        Returns the largest relative change of h (for the t = 0 iteration)."""
+        cs_fac = ti.static(self.num.c_smooth)
+        self.red[None] = 0.0
+        for i in range(count):
+            if self.s.kind[i] == FLUID:
+                hs = cs_fac * self.s.h[i]
+                rc2 = (R_DENS * hs) ** 2
+                acc = 0.0
+                lo, hi = self.g.stencil(self.s.x[i], R_DENS * hs)
+                for c in ti.grouped(ti.ndrange(*[(lo[d], hi[d] + 1) for d in ti.static(range(self.dim))])):
+                    a, b = self.g.cell_range(c)
+                    for k in range(a, b):
+                        j = self.g.order[k]
+                        r = self.s.x[i] - self.s.x[j]
+                        r2 = r.dot(r)
+                        if r2 < rc2:
+                            acc += kernel.w(r2, hs, self.dim)
+                self.s.Vstar[i] = 1.0 / acc
+                h_new = ti.min(self.num.eta * (1.0 / acc) ** (1.0 / self.dim), self.h_max_abs[None])
+                ti.atomic_max(self.red[None], ti.abs(h_new / self.s.h[i] - 1.0))
+                self.s.h[i] = h_new
+        return ti.cast(self.red[None], ti.f64)
+
+    # ---- volume and lab density (KIS25 §2.3) -------------------------------------------------
+    @ti.kernel
+    def density(self, count: ti.i32):
+        """Vᵢ = [Σⱼ W(xᵢ−xⱼ, hᵢ)]⁻¹ (j = i included), Nᵢ = νᵢ/Vᵢ (non-frozen particles)."""
+        for i in range(count):
+            if self.s.kind[i] == FLUID:
+                h_i = self.s.h[i]
+                rc2 = (R_DENS * h_i) ** 2
+                acc = 0.0
+                lo, hi = self.g.stencil(self.s.x[i], R_DENS * h_i)
+                for c in ti.grouped(ti.ndrange(*[(lo[d], hi[d] + 1) for d in ti.static(range(self.dim))])):
+                    a, b = self.g.cell_range(c)
+                    for k in range(a, b):
+                        j = self.g.order[k]
+                        r = self.s.x[i] - self.s.x[j]
+                        r2 = r.dot(r)
+                        if r2 < rc2:
+                            acc += kernel.w(r2, h_i, self.dim)
+                self.s.V[i] = 1.0 / acc
+                self.s.N[i] = self.s.nu[i] * acc
+
+    # ---- primitive recovery (KIS25 §4) ----------------------------------------------------------
+    @ti.kernel
+    def primitives(self, count: ti.i32) -> ti.i32:
+        """(S, e, N) → (γ, v, H, n, P, c_s) for fluid particles; returns the first bad slot or -1."""
+        self.red_i[None] = -1
+        for i in range(count):
+            if self.s.kind[i] == FLUID:
+                lorentz, H, vfac, n, p, cs = con2prim.primitives(self.s.S[i].dot(self.s.S[i]), self.s.e[i], self.s.N[i],
+                                                                 self.gamma_ad)
+                self.s.lorentz[i], self.s.H[i], self.s.n[i], self.s.p[i], self.s.cs[i] = lorentz, H, n, p, cs
+                self.s.vel[i] = vfac * self.s.S[i]
+                v2 = self.s.vel[i].dot(self.s.vel[i])
+                ok = (v2 < 1.0) and (n > 0.0) and (p >= 0.0) and (lorentz >= 1.0) and (cs >= 0.0)
+                if not ok or not (ti.abs(p) < 1e300 and ti.abs(lorentz) < 1e300):
+                    ti.atomic_max(self.red_i[None], i)
+        return self.red_i[None]
+
+    # ---- time step (KIS25 §5) ---------------------------------------------------------------------
+    @ti.kernel
+    def timestep(self, count: ti.i32) -> ti.f64:
+        """Δt = C_CFL minᵢ hᵢ/c_s,ᵢ over fluid particles (optionally also pair approach speeds)."""
+        self.red[None] = 1e30
+        for i in range(count):
+            if self.s.kind[i] == FLUID:
+                sig = self.s.cs[i]
+                if ti.static(self.num.dt_signal):
+                    sig = ti.max(sig, ti.sqrt(self.s.vel[i].dot(self.s.vel[i])))
+                ti.atomic_min(self.red[None], self.s.h[i] / ti.max(sig, 1e-30))
+        return ti.cast(self.num.cfl * self.red[None], ti.f64)
+
+    # ---- gradients for MUSCL (method spec §3.4 item 4) -------------------------------------
+    @ti.kernel
+    def gradients(self, count: ti.i32):
+        """Linearly-corrected SPH gradients of n, P, v:  ∇fᵢ = Bᵢ⁻¹ Σⱼ Vⱼ (fⱼ−fᵢ) ∇W(xᵢ−xⱼ, hᵢ),
+        Bᵢ = Σⱼ Vⱼ ∇W ⊗ (xⱼ−xᵢ) (exact for linear fields); and ∇Vᵢ ≈ −Vᵢ² Σⱼ ∇W (cubic V²)."""
+        D = ti.static(self.dim)
+        for i in range(count):
+            h_i = self.s.h[i]
+            rc2 = (R_DENS * h_i) ** 2
+            B = ti.Matrix.zero(self.s.real, D, D)
+            gn = ti.Vector.zero(self.s.real, D)
+            gp = ti.Vector.zero(self.s.real, D)
+            gV = ti.Vector.zero(self.s.real, D)
+            gv = ti.Matrix.zero(self.s.real, self.vdim, D)
+            lo, hi = self.g.stencil(self.s.x[i], R_DENS * h_i)
+            for c in ti.grouped(ti.ndrange(*[(lo[d], hi[d] + 1) for d in ti.static(range(self.dim))])):
+                a, b = self.g.cell_range(c)
+                for k in range(a, b):
+                    j = self.g.order[k]
+                    r = self.s.x[i] - self.s.x[j]
+                    r2 = r.dot(r)
+                    if r2 < rc2 and j != i:
+                        dw = kernel.grad_w(r, h_i, D)
+                        Vj = self.s.V[j]
+                        B += Vj * dw.outer_product(-r)
+                        gn += Vj * (self.s.n[j] - self.s.n[i]) * dw
+                        gp += Vj * (self.s.p[j] - self.s.p[i]) * dw
+                        gv += Vj * (self.s.vel[j] - self.s.vel[i]).outer_product(dw)
+                        gV += dw
+            det = B.determinant()
+            if ti.abs(det) > 1e-6:  # B ≈ identity on a full neighbourhood
+                Binv = B.inverse()
+                gn = Binv @ gn
+                gp = Binv @ gp
+                gv = gv @ Binv.transpose()
+            self.s.grad_n[i], self.s.grad_p[i], self.s.grad_v[i] = gn, gp, gv
+            self.s.grad_V[i] = -self.s.V[i] ** 2 * gV
+
+    # ---- V²_ij interpolation (method spec §2.4) --------------------------------------------
+    @ti.func
+    def v2_interp(self, Vi, Vj, dVi, dVj, ds, hi, hj):
+        """V²ᵢⱼ = ½[V²ᵢⱼ(hᵢ)+V²ᵢⱼ(hⱼ)] and the mean interface position s*ᵢⱼ (I02; spec §2.4)."""
+        v2 = 0.0
+        sstar = 0.0
+        if ti.static(self.num.interp == "mean"):
+            v2 = 0.5 * (Vi * Vi + Vj * Vj)  # cheap variant, not the paper's
+        else:
+            A = 0.0
+            B = 0.0
+            C = (Vi - Vj) / ds
+            D = 0.5 * (Vi + Vj)
+            if ti.static(self.num.interp == "cubic"):
+                if dVi * dVj >= 0.0:  # Hermite cubic; linear fallback on opposite slopes
+                    A = -2.0 * (Vi - Vj) / ds ** 3 + (dVi + dVj) / ds ** 2
+                    B = 0.5 * (dVi - dVj) / ds
+                    C = 1.5 * (Vi - Vj) / ds - 0.25 * (dVi + dVj)
+                    D = 0.5 * (Vi + Vj) - 0.125 * (dVi - dVj) * ds
+            for q in ti.static(range(2)):
+                h = hi if q == 0 else hj
+                h2 = h * h
+                m = ((15.0 / 64.0) * h2 ** 3 * A * A + (3.0 / 16.0) * h2 * h2 * (2.0 * A * C + B * B)
+                     + 0.25 * h2 * (2.0 * B * D + C * C) + D * D)
+                num = (15.0 / 32.0) * h2 ** 3 * A * B + (3.0 / 8.0) * h2 * h2 * (A * D + B * C) \
+                    + 0.5 * h2 * C * D
+                v2 += 0.5 * m
+                sstar += 0.5 * num / m
+        return v2, sstar
+
+    # ---- one pair (canonical orientation) ---------------------------------------------------
+    @ti.func
+    def pair(self, i, j, r, dt):
+        """Riemann problem between i (right state) and j (left state) along e = (xᵢ−xⱼ)/|r|.
+
+        Returns (P* V² K, v*): the momentum term is that times r, the energy term times v*|r|."""
+        ds = ti.sqrt(r.dot(r))
+        e = r / ds
+        ev = ti.Vector.zero(self.s.real, self.vdim)
+        for d in ti.static(range(self.dim)):
+            ev[d] = e[d]
+        # primitive states
+        vn_i = self.s.vel[i].dot(ev)
+        vn_j = self.s.vel[j].dot(ev)
+        vt_i = ti.sqrt(ti.max((self.s.vel[i] - vn_i * ev).norm_sqr(), 0.0))
+        vt_j = ti.sqrt(ti.max((self.s.vel[j] - vn_j * ev).norm_sqr(), 0.0))
+        n_r, p_r, u_r = self.s.n[i], self.s.p[i], vn_i
+        n_l, p_l, u_l = self.s.n[j], self.s.p[j], vn_j
+        v2, sstar = self.v2_interp(self.s.V[i], self.s.V[j], self.s.grad_V[i].dot(e), self.s.grad_V[j].dot(e), ds,
+                                   self.s.h[i], self.s.h[j])
+        if ti.static(self.num.recon == "muscl"):
+            # monotonicity switch (KIS25 §3.4; sign per method spec §3.4: compression = I02)
+            approach = e.dot(ti.Vector([self.s.vel[j][d] - self.s.vel[i][d] for d in range(self.dim)]))
+            if ti.static(self.num.switch == "expansion"):
+                approach = -approach
+            elif ti.static(self.num.switch == "both"):
+                approach = ti.abs(approach)
+            csmin = ti.min(self.s.cs[i], self.s.cs[j])
+            smooth = (self.num.c_shock * approach <= csmin) and \
+                (ti.abs(ti.log(p_r / p_l)) <= self.num.c_cd * ti.static(math.log(10.0)))
+            if smooth:
+                if ti.static(self.num.interface == "midpoint"):
+                    sstar = 0.0
+                shift_i = sstar - 0.5 * ds
+                shift_j = sstar + 0.5 * ds
+                if ti.static(self.num.halfstep):  # I02 domain-of-dependence shift
+                    shift_i += 0.5 * self.s.cs[i] * dt
+                    shift_j -= 0.5 * self.s.cs[j] * dt
+                dn_i, dn_j = self.s.grad_n[i].dot(e), self.s.grad_n[j].dot(e)
+                dp_i, dp_j = self.s.grad_p[i].dot(e), self.s.grad_p[j].dot(e)
+                du_i = ev.dot(self.s.grad_v[i] @ e)
+                du_j = ev.dot(self.s.grad_v[j] @ e)
+                # I02 limiter: no reconstruction of a variable whose two slopes disagree in sign
+                nr = self.limited(n_r, n_l, dn_i, dn_j, shift_i)
+                nl = self.limited(n_l, n_r, dn_j, dn_i, shift_j)
+                pr = self.limited(p_r, p_l, dp_i, dp_j, shift_i)
+                pl = self.limited(p_l, p_r, dp_j, dp_i, shift_j)
+                ur = self.limited(u_r, u_l, du_i, du_j, shift_i)
+                ul = self.limited(u_l, u_r, du_j, du_i, shift_j)
+                # SR safety: positive n, P and subluminal states, else first order
+                if nr > 0.0 and nl > 0.0 and pr > 0.0 and pl > 0.0 and \
+                        ur * ur + vt_i * vt_i < 1.0 and ul * ul + vt_j * vt_j < 1.0:
+                    n_r, p_r, u_r, n_l, p_l, u_l = nr, pr, ur, nl, pl, ul
+        p_star, v_star = self.solver(n_l, p_l, u_l, vt_j, n_r, p_r, u_r, vt_i, self.gamma_ad)
+        r2 = ds * ds
+        K = kernel.force_weight(r2, self.s.h[i], self.dim) + kernel.force_weight(r2, self.s.h[j], self.dim)
+        return p_star * v2 * K, v_star
+
+    @ti.func
+    def limited(self, f_own, f_other, d_own, d_other, shift):
+        """f_own + d_own·shift, with the I02 sign check and bounded by the two particle values."""
+        out = f_own
+        if d_own * d_other > 0.0:
+            out = f_own + d_own * shift
+            out = ti.min(ti.max(out, ti.min(f_own, f_other)), ti.max(f_own, f_other))
+        return out
+
+    @ti.kernel
+    def forces(self, count: ti.i32, h_max: ti.f64, dt: ti.f64):
+        """Accumulate νᵢ dSᵢ/dt and νᵢ deᵢ/dt for fluid particles (KIS25 §2.4; spec §2.5)."""
+        for i in range(count):
+            if self.s.kind[i] == FLUID:
+                fS = ti.Vector.zero(self.s.real, self.vdim)
+                fe = 0.0
+                reach = R_FORCE * ti.max(self.s.h[i], ti.cast(h_max, self.s.real))
+                lo, hi = self.g.stencil(self.s.x[i], reach)
+                for c in ti.grouped(ti.ndrange(*[(lo[d], hi[d] + 1) for d in ti.static(range(self.dim))])):
+                    a, b = self.g.cell_range(c)
+                    for k in range(a, b):
+                        j = self.g.order[k]
+                        if j != i:
+                            r = self.s.x[i] - self.s.x[j]
+                            rc = R_FORCE * ti.max(self.s.h[i], self.s.h[j])
+                            if r.dot(r) < rc * rc:
+                                sign = 1.0
+                                first, second = i, j  # canonical orientation: lower slot is "right"
+                                if j < i:
+                                    first, second = j, i
+                                    sign = -1.0
+                                rr = self.s.x[first] - self.s.x[second]
+                                coef, v_star = self.pair(first, second, rr, ti.cast(dt, self.s.real))
+                                for d in ti.static(range(self.dim)):
+                                    fS[d] += sign * coef * rr[d]
+                                fe += sign * coef * v_star * ti.sqrt(rr.dot(rr))
+                self.s.dS[i] = fS
+                self.s.de[i] = fe
+
+    # ---- forward Euler (KIS25 §5) ----------------------------------------------------------------
+    @ti.kernel
+    def update(self, count: ti.i32, dt: ti.f64):
+        """Sᵢ += Δt(νṠ)ᵢ/νᵢ, eᵢ += Δt(νė)ᵢ/νᵢ, xᵢ += vᵢⁿ Δt (fluid particles).
+
+        Frozen buffer particles keep their state and drift with their velocity."""
+        for i in range(count):
+            dtr = ti.cast(dt, self.s.real)
+            if self.s.kind[i] == FLUID:
+                self.s.S[i] += dtr * self.s.dS[i] / self.s.nu[i]
+                self.s.e[i] += dtr * self.s.de[i] / self.s.nu[i]
+            if self.s.kind[i] != GHOST:
+                for d in ti.static(range(self.dim)):
+                    self.s.x[i][d] += dtr * self.s.vel[i][d]
+
+    @ti.kernel
+    def h_extreme(self, count: ti.i32) -> ti.f64:
+        self.red[None] = 0.0
+        for i in range(count):
+            ti.atomic_max(self.red[None], self.s.h[i])
+        return ti.cast(self.red[None], ti.f64)

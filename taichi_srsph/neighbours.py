@@ -1,0 +1,155 @@
+"""Dense uniform grid for neighbour search: counting sort by cell.
+
+Each build
+1. measures the particles' bounding box and picks a cell size ``cs ≥ cell_min`` such that the
+   number of cells stays below a fixed budget (memory never grows as gas spreads into vacuum;
+   the cells only get larger),
+2. counts particles per cell, scans the counts (a serialised scan: Taichi's PrefixSumExecutor
+   does not run on CPU, design.md §5), and places particle indices into ``order``,
+3. sorts each cell's slice of ``order`` by particle slot, so neighbour order — and therefore every
+   floating-point sum — is deterministic (two runs are bitwise identical).
+
+Neighbour loops use :meth:`Grid.cell_range` on each cell of a stencil around a particle and read
+``order[k]`` for k in that cell's slice.  :meth:`Grid.sort_particles` additionally permutes the
+real particles into cell order (2–4× faster neighbour passes from memory locality).
+"""
+
+import math
+
+import numpy as np
+import taichi as ti
+
+from . import backend
+
+
+@ti.data_oriented
+class Grid:
+    def __init__(self, dim: int, capacity: int, max_cells=None):
+        self.dim, self.capacity = dim, capacity
+        self.max_cells = int(max_cells or max(64, 2 * capacity))
+        real = backend.real()
+        self.cell_of = ti.field(ti.i32, shape=capacity)
+        self.order = ti.field(ti.i32, shape=capacity)
+        self.count = ti.field(ti.i32, shape=self.max_cells)
+        self.start = ti.field(ti.i32, shape=self.max_cells + 1)
+        self.cursor = ti.field(ti.i32, shape=self.max_cells)
+        self.lo = ti.Vector.field(dim, real, shape=())
+        self.hi = ti.Vector.field(dim, real, shape=())
+        self.origin = ti.Vector.field(dim, real, shape=())
+        self.ncell = ti.Vector.field(dim, ti.i32, shape=())
+        self.cs = ti.field(real, shape=())
+        self.n_particles = 0
+        self.cell_size = 0.0
+        self.shape = (0,) * dim
+
+    # ---- build ------------------------------------------------------------------------------
+    @ti.kernel
+    def _bbox(self, x: ti.template(), count: ti.i32):
+        for d in ti.static(range(self.dim)):
+            self.lo[None][d] = x[0][d]
+            self.hi[None][d] = x[0][d]
+        for i in range(count):
+            for d in ti.static(range(self.dim)):
+                ti.atomic_min(self.lo[None][d], x[i][d])
+                ti.atomic_max(self.hi[None][d], x[i][d])
+
+    @ti.func
+    def cell_coord(self, xi):
+        c = ti.Vector([0] * self.dim)
+        for d in ti.static(range(self.dim)):
+            q = ti.floor((xi[d] - self.origin[None][d]) / self.cs[None])
+            c[d] = ti.min(ti.max(ti.cast(q, ti.i32), 0), self.ncell[None][d] - 1)
+        return c
+
+    @ti.func
+    def flat(self, c):
+        idx = 0
+        for d in ti.static(range(self.dim)):
+            idx = idx * self.ncell[None][d] + c[d]
+        return idx
+
+    @ti.kernel
+    def _count(self, x: ti.template(), count: ti.i32, ncells: ti.i32):
+        for c in range(ncells):
+            self.count[c] = 0
+        for i in range(count):
+            c = self.flat(self.cell_coord(x[i]))
+            self.cell_of[i] = c
+            ti.atomic_add(self.count[c], 1)
+
+    @ti.kernel
+    def _scan(self, ncells: ti.i32):
+        ti.loop_config(serialize=True)
+        for c in range(ncells):
+            if c == 0:
+                self.start[0] = 0
+            self.start[c + 1] = self.start[c] + self.count[c]
+            self.cursor[c] = self.start[c]
+
+    @ti.kernel
+    def _place(self, count: ti.i32, ncells: ti.i32):
+        for i in range(count):
+            k = ti.atomic_add(self.cursor[self.cell_of[i]], 1)
+            self.order[k] = i
+        # deterministic order inside each cell: insertion sort by slot index
+        for c in range(ncells):
+            a, b = self.start[c], self.start[c + 1]
+            for k in range(a + 1, b):
+                v = self.order[k]
+                m = k - 1
+                while m >= a and self.order[m] > v:
+                    self.order[m + 1] = self.order[m]
+                    m -= 1
+                self.order[m + 1] = v
+
+    @ti.kernel
+    def _identity(self, count: ti.i32):
+        for k in range(count):
+            self.order[k] = k
+
+    def build(self, x, count: int, cell_min: float):
+        """Bin the first ``count`` positions of field ``x`` with cells of at least ``cell_min``."""
+        if count < 1:
+            raise ValueError("no particles to bin")
+        self._bbox(x, count)
+        lo, hi = self.lo.to_numpy().astype(float), self.hi.to_numpy().astype(float)
+        extent = np.maximum(hi - lo, 0.0)
+        cs = float(cell_min)
+        if not (math.isfinite(cs) and cs > 0) or not np.all(np.isfinite(extent)):
+            raise FloatingPointError("non-finite particle positions or smoothing lengths")
+        while True:
+            shape = tuple(int(e // cs) + 1 for e in extent)
+            if math.prod(shape) <= self.max_cells:
+                break
+            cs *= 1.25
+        self.origin[None] = lo
+        self.cs[None] = cs
+        self.ncell[None] = shape
+        ncells = math.prod(shape)
+        self._count(x, count, ncells)
+        self._scan(ncells)
+        self._place(count, ncells)
+        self.n_particles, self.cell_size, self.shape = count, cs, shape
+
+    def sort_particles(self, state, count: int):
+        """Permute the first ``count`` particles of ``state`` into the grid's cell order."""
+        state.permute(self.order, count)
+        self._identity(count)
+
+    # ---- queries (inside kernels) -----------------------------------------------------------
+    @ti.func
+    def stencil(self, xi, radius):
+        """Lower and upper cell coordinates (inclusive) of the cells within ``radius`` of xi."""
+        lo = ti.Vector([0] * self.dim)
+        hi = ti.Vector([0] * self.dim)
+        for d in ti.static(range(self.dim)):
+            a = ti.floor((xi[d] - radius - self.origin[None][d]) / self.cs[None])
+            b = ti.floor((xi[d] + radius - self.origin[None][d]) / self.cs[None])
+            lo[d] = ti.max(ti.cast(ti.max(a, -1.0), ti.i32), 0)
+            hi[d] = ti.min(ti.cast(ti.min(b, self.ncell[None][d] * 1.0), ti.i32), self.ncell[None][d] - 1)
+        return lo, hi
+
+    @ti.func
+    def cell_range(self, c):
+        f = self.flat(c)
+        return self.start[f], self.start[f + 1]

@@ -1,0 +1,563 @@
+"""Off-screen rendering: particle splatting on the device, frame decoration, MP4 and 1D profiles.
+
+Contract
+--------
+* :class:`Renderer` splats particles with one Taichi kernel (no per-particle Python) and returns
+  an ``(H, W, 3)`` ``uint8`` NumPy image in display orientation: row 0 is the top edge
+  (``y = ymax``), column 0 the left edge (``x = xmin``); pixel ``(row, col)`` has its centre at
+  ``x = xmin + (col + 0.5) dx``, ``y = ymax - (row + 0.5) dy``.  So y points up on screen.
+* Each particle ``j`` adds the weight ``w_j = exp(-|r - r_j|^2 / sigma_j^2)``,
+  ``sigma_j = max(h_j, one pixel)`` per axis, cut off at ``support * sigma_j`` (and at
+  ``max_radius_px``).  With ``V_j ~ h_j^d`` this is ``V_j W(r; h_j)`` up to a constant, so the
+  pixel colour coordinate ``sum w_j t_j / sum w_j`` is the Shepard-normalised SPH interpolant of
+  the particles' colour coordinates ``t_j`` (``val`` mapped linearly or by log to [0, 1] with
+  ``vmin``/``vmax``, clamped to [0, 1]).  Opacity is ``1 - exp(-OPACITY sum w_j)``: ~1 inside
+  the fluid, exactly 0 beyond every particle's support, so vacuum keeps the background colour.
+  Particles with a non-finite value, position or h are not drawn; for ``log``, values <= 0
+  take the lowest colour.  Sums are fixed point (unit 1/FIXED_ONE) and wrap beyond ~1.3e5 unit
+  weights in one pixel (some 4e4 particles inside one pixel).
+* ``pos`` may have more than 2 components (only x and y are used); any float dtype works for
+  ``pos``/``val``/``radius`` (the splat runs in f32).  The kernels are compiled once per
+  distinct set of fields passed.
+* ``vmin``/``vmax`` left ``None`` are taken from the first rendered frame (min/max of ``val``;
+  for ``log`` the smallest positive value; a one-value frame is widened by 10 %) and then kept
+  fixed, so colours mean the same thing in every frame of a movie.  The chosen values are the
+  attributes ``vmin``/``vmax``.  Give both when the range is known (e.g. n in [0.5, 2.5]).
+* :func:`compose_frame` appends a colour-bar strip to the right (pre-rendered once per
+  setting with matplotlib and cached) and draws the time label and wall polylines with PIL, so
+  the output is ``(H, W + bar_width(H), 3)``.
+* :class:`MovieWriter` streams frames to H.264 MP4 through imageio/imageio-ffmpeg, holds no
+  frames in memory, pads odd sizes to even (edge pixels repeated) and writes to a hidden
+  temporary name that is renamed onto ``path`` by ``close()`` (also run by ``__exit__`` on any
+  exception or KeyboardInterrupt).  No frame written: no file.
+* :func:`profile_frame` / :func:`save_profiles` draw 1D profiles (numerical as dots, exact as
+  lines) with matplotlib's Agg canvas (no pyplot state).
+"""
+import functools
+import os
+import sys
+from pathlib import Path
+from typing import Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import taichi as ti
+
+from . import backend
+
+PathLike = Union[str, os.PathLike]
+
+LUT_SIZE = 256
+FIXED_ONE = 16384.0  # fixed-point unit of the splat sums (overflow beyond 2^17 unit weights)
+OPACITY = 2.0  # alpha = 1 - exp(-OPACITY sum_j w_j)
+
+
+def colormap_lut(cmap: str, n: int = LUT_SIZE) -> np.ndarray:
+    """``(n, 3)`` float32 RGB samples of matplotlib colormap ``cmap`` on [0, 1]."""
+    import matplotlib
+
+    try:
+        cm = matplotlib.colormaps[cmap]
+    except KeyError:
+        raise ValueError(f"unknown colormap {cmap!r} (any matplotlib colormap name)") from None
+    return np.asarray(cm(np.linspace(0.0, 1.0, n))[:, :3], dtype=np.float32)
+
+
+def _auto_range(lo: float, hi: float, log: bool) -> Tuple[float, float]:
+    """Widen a degenerate (lo == hi) or empty range so that it can be mapped."""
+    if not (np.isfinite(lo) and np.isfinite(hi)) or hi < lo:
+        return (1e-3, 1.0) if log else (0.0, 1.0)
+    if hi > lo:
+        return lo, hi
+    if log:
+        return lo / 1.25, hi * 1.25
+    d = 0.1 * abs(lo) if lo != 0 else 1.0
+    return lo - d, hi + d
+
+
+@ti.func
+def _finite(x):
+    """Finite test on the bits (robust under fast_math, which may fold ``x == x``)."""
+    return (ti.bit_cast(x, ti.u32) & ti.u32(0x7F800000)) != ti.u32(0x7F800000)
+
+
+@ti.data_oriented
+class Renderer:
+    """Splat particles into a ``width`` x ``height`` image of the world rectangle ``extent``.
+
+    ``extent = (xmin, xmax, ymin, ymax)`` may be reassigned between frames (pan/zoom).
+    ``background`` is the RGB colour (0..1) of vacuum.  ``support`` is the footprint radius in
+    units of sigma; ``max_radius_px`` caps it (huge-h particles are truncated).  ``packed``
+    forces (True) or forbids (False) the single 64-bit accumulator; None picks it on cpu/cuda.
+    Fields are created here, so construct the renderer after :func:`backend.init` (it calls
+    :func:`backend.ensure_init`).
+    """
+
+    def __init__(self, width: int, height: int, extent=(0.0, 1.0, 0.0, 1.0), cmap="viridis",
+                 vmin=None, vmax=None, log=False, label="", background=(0.0, 0.0, 0.0),
+                 support: float = 2.0, max_radius_px: int = 64, packed: Optional[bool] = None):
+        backend.ensure_init()
+        if sys.byteorder != "little":
+            raise RuntimeError("Renderer packs RGB into little-endian u32 words")
+        self.width, self.height = int(width), int(height)
+        if self.width < 1 or self.height < 1:
+            raise ValueError(f"image size must be positive, got {width}x{height}")
+        self.extent = extent
+        self.cmap, self.log, self.label = cmap, bool(log), label
+        self.vmin, self.vmax = vmin, vmax
+        if self.log and vmin is not None and vmin <= 0:
+            raise ValueError(f"log scale needs vmin > 0, got {vmin}")
+        if vmin is not None and vmax is not None and not vmax > vmin:
+            raise ValueError(f"vmax must exceed vmin, got vmin={vmin}, vmax={vmax}")
+        self.background = tuple(float(c) for c in background)
+        self.support, self.max_radius_px = float(support), float(max_radius_px)
+        shape = (self.height, self.width)  # image orientation: [row, col], row 0 on top
+        # Sums sum_j w_j and sum_j w_j t_j in fixed point (FIXED_ONE = 1.0): integer atomics are
+        # single instructions, float atomics compare-and-swap loops on CPUs.  On cpu/cuda both
+        # sums share one i64 word (one atomic per pixel); elsewhere (Vulkan may lack 64-bit
+        # atomics) they are two i32 fields.
+        info = backend.current()
+        self._packed = info.arch in ("cpu", "cuda") if packed is None else bool(packed)
+        if self._packed:
+            self.acc = ti.field(ti.i64, shape=shape)  # (sum w) << 32 | sum w t
+        else:
+            self.wsum = ti.field(ti.i32, shape=shape)
+            self.tsum = ti.field(ti.i32, shape=shape)
+        self.rgb = ti.field(ti.u32, shape=shape)  # packed 0x00BBGGRR
+        self.lut = ti.Vector.field(3, ti.f32, shape=LUT_SIZE)
+        self.lut.from_numpy(colormap_lut(cmap))
+        self._mm = ti.field(ti.f32, shape=2)
+
+    @property
+    def extent(self) -> Tuple[float, float, float, float]:
+        return self._extent
+
+    @extent.setter
+    def extent(self, value) -> None:
+        xmin, xmax, ymin, ymax = (float(v) for v in value)
+        if not (xmax > xmin and ymax > ymin):
+            raise ValueError(f"extent needs xmax > xmin and ymax > ymin, got {value!r}")
+        self._extent = (xmin, xmax, ymin, ymax)
+
+    # ------------------------------------------------------------------ kernels
+
+    @ti.func
+    def _clear(self, r, c):
+        if ti.static(self._packed):
+            self.acc[r, c] = 0
+        else:
+            self.wsum[r, c] = 0
+            self.tsum[r, c] = 0
+
+    @ti.func
+    def _deposit(self, r, c, w, wt):
+        """Add weight ``w`` and weighted colour coordinate ``wt`` (both in FIXED_ONE units)."""
+        if ti.static(self._packed):
+            word = (ti.cast(w + 0.5, ti.i64) << 32) + ti.cast(wt + 0.5, ti.i64)
+            ti.atomic_add(self.acc[r, c], word)
+        else:
+            ti.atomic_add(self.wsum[r, c], ti.cast(w + 0.5, ti.i32))
+            ti.atomic_add(self.tsum[r, c], ti.cast(wt + 0.5, ti.i32))
+
+    @ti.func
+    def _load(self, r, c):
+        w = 0.0
+        wt = 0.0
+        if ti.static(self._packed):
+            word = self.acc[r, c]
+            w = ti.cast(word >> 32, ti.f32)
+            wt = ti.cast(word & ti.i64(0xFFFFFFFF), ti.f32)
+        else:
+            w = ti.cast(self.wsum[r, c], ti.f32)
+            wt = ti.cast(self.tsum[r, c], ti.f32)
+        return w, wt
+
+    @ti.kernel
+    def _minmax(self, val: ti.template(), count: ti.i32):
+        self._mm[0] = 3.0e38
+        self._mm[1] = -3.0e38
+        for i in range(count):
+            v = ti.cast(val[i], ti.f32)
+            ok = _finite(v)
+            if ti.static(self.log):
+                ok = ok and v > 0.0
+            if ok:
+                ti.atomic_min(self._mm[0], v)
+                ti.atomic_max(self._mm[1], v)
+
+    @ti.kernel
+    def _splat(self, pos: ti.template(), val: ti.template(), radius: ti.template(),
+               count: ti.i32, x0: ti.f32, y1: ti.f32, inv_dx: ti.f32, inv_dy: ti.f32,
+               t0: ti.f32, inv_span: ti.f32):
+        for r, c in ti.ndrange(self.height, self.width):
+            self._clear(r, c)
+        f32 = ti.f32
+        s2 = ti.static(self.support ** 2)
+        max_rad = ti.static(self.max_radius_px)
+        for i in range(count):
+            p = pos[i]
+            x = ti.cast(p[0], f32)
+            y = ti.cast(p[1], f32)
+            h = ti.cast(radius[i], f32)
+            v = ti.cast(val[i], f32)
+            if _finite(x) and _finite(y) and _finite(h) and _finite(v):
+                # colour coordinate of the particle, clamped so outliers saturate
+                if ti.static(self.log):
+                    v = ti.log(ti.max(v, f32(1e-30)))
+                t = ti.math.clamp((v - t0) * inv_span, f32(0.0), f32(1.0))
+                # fractional pixel coordinates (pixel centres at integers), 1/sigma in pixels
+                pc = (x - x0) * inv_dx - f32(0.5)
+                pr = (y1 - y) * inv_dy - f32(0.5)
+                ic = f32(1.0) / ti.max(h * inv_dx, f32(1.0))
+                ir = f32(1.0) / ti.max(h * inv_dy, f32(1.0))
+                half_r = ti.min(ti.sqrt(s2) / ir, max_rad)
+                r0 = ti.max(ti.ceil(pr - half_r), f32(0.0))
+                r1 = ti.min(ti.floor(pr + half_r), f32(self.height - 1.0))
+                b = ti.exp(-f32(2.0) * ic * ic)
+                if r0 <= r1:
+                    for row in range(ti.cast(r0, ti.i32), ti.cast(r1, ti.i32) + 1):
+                        qr = (row - pr) * ir
+                        rem = s2 - qr * qr
+                        if rem > 0.0:
+                            # columns inside the circular support on this row
+                            half_c = ti.min(ti.sqrt(rem) / ic, max_rad)
+                            c0 = ti.max(ti.ceil(pc - half_c), f32(0.0))
+                            c1 = ti.min(ti.floor(pc + half_c), f32(self.width - 1.0))
+                            if c0 <= c1:
+                                col0 = ti.cast(c0, ti.i32)
+                                qc = (col0 - pc) * ic
+                                # Gaussian along the row by recurrence: g_{k+1} = g_k a_k,
+                                # a_{k+1} = a_k b (two multiplications per pixel, no exp)
+                                g = FIXED_ONE * ti.exp(-(qc * qc + qr * qr))
+                                a = ti.exp(-ic * (f32(2.0) * qc + ic))
+                                for col in range(col0, ti.cast(c1, ti.i32) + 1):
+                                    self._deposit(row, col, g, g * t)
+                                    g *= a
+                                    a *= b
+
+    @ti.kernel
+    def _shade(self):
+        bg = ti.Vector(self.background, dt=ti.f32)
+        for r, c in ti.ndrange(self.height, self.width):
+            w, ts = self._load(r, c)
+            colour = bg
+            if w > 0.0:
+                k = ti.math.clamp(ti.cast(ts / w * (LUT_SIZE - 1) + 0.5, ti.i32),
+                                  0, LUT_SIZE - 1)
+                # coverage: 1 - e^{-2 pi} ~ 1 inside a fluid with h = spacing, 0 in vacuum
+                alpha = 1.0 - ti.exp(-OPACITY * w / FIXED_ONE)
+                colour = alpha * self.lut[k] + (1.0 - alpha) * bg
+            rgb = ti.math.clamp(colour * 255.0 + 0.5, 0.0, 255.0)
+            self.rgb[r, c] = (ti.cast(rgb[0], ti.u32) | (ti.cast(rgb[1], ti.u32) << 8)
+                              | (ti.cast(rgb[2], ti.u32) << 16))
+
+    # ------------------------------------------------------------------ Python API
+
+    def _frame_range(self, val, count: int) -> Tuple[float, float]:
+        """``(vmin, vmax)`` for this frame; fixes missing limits from the first frame with data."""
+        if self.vmin is None or self.vmax is None:
+            self._minmax(val, count)
+            lo, hi = (float(v) for v in self._mm.to_numpy())
+            if lo > hi:  # nothing finite to draw: keep waiting for a frame with data
+                lo_, hi_ = _auto_range(np.nan, np.nan, self.log)
+                return (self.vmin if self.vmin is not None else lo_,
+                        self.vmax if self.vmax is not None else hi_)
+            lo, hi = _auto_range(lo, hi, self.log)
+            self.vmin = lo if self.vmin is None else self.vmin
+            self.vmax = hi if self.vmax is None else self.vmax
+            if self.vmax <= self.vmin:
+                self.vmin, self.vmax = _auto_range(self.vmin, self.vmin, self.log)
+        return self.vmin, self.vmax
+
+    def splat(self, pos, val, radius, count: int) -> None:
+        """Accumulate particles ``0..count-1`` into the device buffers (no host transfer)."""
+        count = int(count)
+        for name, f in (("pos", pos), ("val", val), ("radius", radius)):
+            if count > f.shape[0]:
+                raise ValueError(f"count={count} exceeds the {name} field size {f.shape[0]}")
+        if getattr(pos, "n", 1) < 2:
+            raise ValueError("pos must be a vector field with at least 2 components")
+        lo, hi = self._frame_range(val, count)
+        if self.log:
+            lo, hi = np.log(lo), np.log(hi)
+        xmin, xmax, ymin, ymax = self.extent
+        self._splat(pos, val, radius, count, xmin, ymax, self.width / (xmax - xmin),
+                    self.height / (ymax - ymin), lo, 1.0 / (hi - lo))
+
+    def shade(self) -> np.ndarray:
+        """Colour the accumulated buffers; returns the ``(H, W, 3)`` uint8 image."""
+        self._shade()
+        rgba = self.rgb.to_numpy().view(np.uint8).reshape(self.height, self.width, 4)
+        return np.ascontiguousarray(rgba[..., :3])
+
+    def render(self, pos, val, radius, count: int) -> np.ndarray:
+        """Splat and shade one frame: ``pos`` 2-vector field, ``val``/``radius`` scalar fields."""
+        self.splat(pos, val, radius, count)
+        return self.shade()
+
+    def compose(self, image: np.ndarray, *, time: float, walls=None) -> np.ndarray:
+        """:func:`compose_frame` with this renderer's colour settings and extent."""
+        return compose_frame(image, time=time, label=self.label, vmin=self.vmin, vmax=self.vmax,
+                             cmap=self.cmap, log=self.log, walls=walls, extent=self.extent,
+                             background=self.background)
+
+
+# ---------------------------------------------------------------------- frame decoration
+
+
+def bar_width(height: int) -> int:
+    """Width in pixels of the colour-bar strip that :func:`compose_frame` appends."""
+    return max(96, int(height) // 5)
+
+
+def _text_colour(background) -> Tuple[float, float, float]:
+    lum = 0.299 * background[0] + 0.587 * background[1] + 0.114 * background[2]
+    return (0.0, 0.0, 0.0) if lum > 0.5 else (1.0, 1.0, 1.0)
+
+
+@functools.lru_cache(maxsize=16)
+def _colorbar_strip(height: int, vmin: float, vmax: float, cmap: str, log: bool, label: str,
+                    background: tuple) -> np.ndarray:
+    """Pre-rendered ``(height, bar_width(height), 3)`` colour bar (cached per setting)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.colorbar import ColorbarBase
+    from matplotlib.colors import LogNorm, Normalize
+    from matplotlib.figure import Figure
+
+    width, dpi = bar_width(height), 100
+    fg = _text_colour(background)
+    fig = Figure(figsize=(width / dpi, height / dpi), dpi=dpi, facecolor=background)
+    FigureCanvasAgg(fig)
+    ax = fig.add_axes([0.08, 0.06, 0.16, 0.88])
+    norm = LogNorm(vmin, vmax) if log else Normalize(vmin, vmax)
+    fontsize = max(7.0, height / 70.0)
+    cb = ColorbarBase(ax, cmap=cmap, norm=norm, orientation="vertical")
+    cb.outline.set_edgecolor(fg)
+    ax.tick_params(colors=fg, labelsize=fontsize)
+    if label:
+        cb.set_label(label, color=fg, fontsize=fontsize)
+    fig.canvas.draw()
+    strip = _canvas_rgb(fig, height, width)
+    strip.flags.writeable = False  # shared by every frame through the cache
+    return strip
+
+
+def _canvas_rgb(fig, height: int, width: int) -> np.ndarray:
+    """The Agg canvas as ``(height, width, 3)`` uint8, cropped/padded to exactly that size."""
+    buf = np.asarray(fig.canvas.buffer_rgba())[..., :3]
+    out = np.empty((height, width, 3), np.uint8)
+    out[...] = buf[-1:, -1:][0, 0]  # pad with the corner colour if the canvas rounded down
+    h, w = min(height, buf.shape[0]), min(width, buf.shape[1])
+    out[:h, :w] = buf[:h, :w]
+    return out
+
+
+@functools.lru_cache(maxsize=8)
+def _font(size: int):
+    import matplotlib
+    from PIL import ImageFont
+
+    path = Path(matplotlib.get_data_path()) / "fonts" / "ttf" / "DejaVuSans.ttf"
+    try:
+        return ImageFont.truetype(str(path), size)
+    except OSError:
+        return ImageFont.load_default()
+
+
+def compose_frame(image: np.ndarray, *, time: float, label: str, vmin: float, vmax: float,
+                  cmap: str, log: bool, walls: Optional[Sequence[np.ndarray]] = None, extent,
+                  background=(0.0, 0.0, 0.0)) -> np.ndarray:
+    """Decorate a rendered image: wall polylines, ``t = 0.123`` label, colour bar on the right.
+
+    ``walls`` are ``(K, 2)`` arrays of world coordinates in ``extent``.  Returns a new
+    ``(H, W + bar_width(H), 3)`` uint8 array; ``image`` is not modified.
+    """
+    from PIL import Image, ImageDraw
+
+    image = np.asarray(image, dtype=np.uint8)
+    height, width = image.shape[:2]
+    bg = tuple(float(c) for c in background)
+    fg = tuple(int(255 * c) for c in _text_colour(bg))
+    pil = Image.fromarray(image)
+    draw = ImageDraw.Draw(pil)
+    if walls:
+        xmin, xmax, ymin, ymax = (float(v) for v in extent)
+        sx, sy = width / (xmax - xmin), height / (ymax - ymin)
+        lw = max(1, height // 360)
+        for wall in walls:
+            w = np.asarray(wall, dtype=np.float64).reshape(-1, 2)
+            pts = np.column_stack(((w[:, 0] - xmin) * sx - 0.5, (ymax - w[:, 1]) * sy - 0.5))
+            draw.line([tuple(p) for p in pts], fill=(255, 255, 255), width=lw)
+    size = max(10, height // 30)
+    draw.text((size // 2, size // 3), f"t = {time:.3f}", font=_font(size), fill=fg,
+              stroke_width=max(1, size // 10), stroke_fill=tuple(255 - c for c in fg))
+    bar = _colorbar_strip(height, float(vmin), float(vmax), cmap, bool(log), str(label), bg)
+    return np.concatenate([np.asarray(pil), bar], axis=1)
+
+
+# ---------------------------------------------------------------------- MP4
+
+
+class MovieWriter:
+    """Stream RGB frames to an H.264 MP4 at ``path``; use as a context manager.
+
+    Frames must all have the same ``(H, W, 3)`` shape (uint8; RGBA loses its alpha).
+    ``frames_written`` counts frames sent to the encoder.
+    """
+
+    def __init__(self, path: PathLike, fps: float = 30, quality: float = 7.0):
+        self.path = Path(path)
+        self.fps, self.quality = fps, quality
+        self.frames_written = 0
+        self._tmp = self.path.parent / f".{self.path.stem}.{os.getpid()}.partial.mp4"
+        self._writer = None
+        self._shape: Optional[Tuple[int, int]] = None
+
+    def __enter__(self) -> "MovieWriter":
+        return self
+
+    def __exit__(self, *exc) -> bool:
+        self.close()
+        return False
+
+    def write(self, frame: np.ndarray) -> None:
+        """Encode one frame (padded to even width/height for yuv420p)."""
+        frame = np.asarray(frame)
+        if frame.dtype != np.uint8 or frame.ndim != 3 or frame.shape[2] not in (3, 4):
+            raise ValueError(f"frames must be (H, W, 3) uint8, got {frame.shape} {frame.dtype}")
+        frame = frame[..., :3]
+        if self._shape is None:
+            self._shape = frame.shape[:2]
+        elif frame.shape[:2] != self._shape:
+            raise ValueError(f"frame size {frame.shape[:2]} differs from the first {self._shape}")
+        ph, pw = frame.shape[0] % 2, frame.shape[1] % 2
+        if ph or pw:
+            frame = np.pad(frame, ((0, ph), (0, pw), (0, 0)), mode="edge")
+        if self._writer is None:
+            import imageio.v2 as imageio
+
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self._writer = imageio.get_writer(
+                self._tmp, format="FFMPEG", mode="I", fps=self.fps, codec="libx264",
+                quality=self.quality, pixelformat="yuv420p", macro_block_size=1,
+                ffmpeg_log_level="error", output_params=["-movflags", "+faststart"])
+        self._writer.append_data(np.ascontiguousarray(frame))
+        self.frames_written += 1
+
+    append = write  # imageio's name for the same thing
+
+    def close(self) -> None:
+        """Finish the file and rename it onto ``path`` (idempotent)."""
+        writer, self._writer = self._writer, None
+        if writer is None:
+            return
+        try:
+            writer.close()
+        except BaseException:
+            self._tmp.unlink(missing_ok=True)
+            raise
+        os.replace(self._tmp, self.path)
+
+
+# ---------------------------------------------------------------------- 1D profiles
+
+_LABELS = {"n": r"$n$", "N": r"$N$", "p": r"$P$", "P": r"$P$", "v_x": r"$v_x$",
+           "vx": r"$v_x$", "v_t": r"$v_t$", "vt": r"$v_t$", "v_y": r"$v_y$", "lorentz": r"$\gamma$",
+           "gamma": r"$\gamma$", "u": r"$u$", "e": r"$e$", "h": r"$h$"}
+
+
+class _ProfilePlot:
+    """Profile panels whose artists are created once; each frame only replaces the data.
+
+    The layout is solved (constrained) on the first draw and then frozen, which makes a
+    movie frame several times cheaper than building a figure each time.
+    """
+
+    def __init__(self, names: Sequence[str], exact_names: Sequence[str], figsize, dpi):
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+
+        self.fig = Figure(figsize=figsize, dpi=dpi, layout="constrained")
+        FigureCanvasAgg(self.fig)
+        ncols = min(3, max(1, len(names)))
+        nrows = max(1, -(-len(names) // ncols))
+        axes = self.fig.subplots(nrows, ncols, squeeze=False).ravel()
+        self.axes, self.dots, self.lines = {}, {}, {}
+        for ax, name in zip(axes, names):
+            self.axes[name] = ax
+            self.dots[name], = ax.plot([], [], ".", ms=2.5, color="C0", label="SPH")
+            if name in exact_names:  # exact on top of the dots, thin
+                self.lines[name], = ax.plot([], [], "-", lw=1.0, color="k", zorder=3,
+                                            label="exact")
+            ax.set_ylabel(_LABELS.get(name, name))
+            ax.set_xlabel(r"$x$")
+            ax.grid(alpha=0.3)
+        for ax in axes[len(names):]:
+            ax.set_visible(False)
+        if self.lines and names:
+            axes[0].legend(fontsize="small", loc="best")
+        self.title = self.fig.suptitle("")
+        self._frozen = False
+
+    def update(self, x, fields, exact, time: float, title: str) -> None:
+        x = np.asarray(x, dtype=np.float64).reshape(-1)
+        xe = None if not exact else np.asarray(exact.get("x", x), dtype=np.float64).reshape(-1)
+        for name, ax in self.axes.items():
+            self.dots[name].set_data(x, np.asarray(fields[name], dtype=np.float64).reshape(-1))
+            if name in self.lines:
+                self.lines[name].set_data(xe, np.asarray(exact[name], np.float64).reshape(-1))
+            ax.relim()
+            ax.autoscale_view()
+        self.title.set_text(_title(title, time))
+
+    def draw(self) -> None:
+        self.fig.canvas.draw()
+        if not self._frozen:  # keep the solved layout for the following frames
+            self.fig.set_layout_engine("none")
+            self._frozen = True
+
+
+def _title(title: str, time: float) -> str:
+    """``title  t = 0.123``; a title that already states the time is kept as given."""
+    if "t =" in title:
+        return title
+    return f"{title}  t = {time:.3f}" if title else f"t = {time:.3f}"
+
+
+_PLOTS: dict = {}
+
+
+def profile_frame(x, fields: Mapping[str, np.ndarray], exact: Optional[Mapping[str, np.ndarray]],
+                  time: float, size: Tuple[int, int] = (960, 540), title: str = "") -> np.ndarray:
+    """Multi-panel profile plot (one panel per ``fields`` key) as an ``(H, W, 3)`` uint8 array.
+
+    ``size = (width, height)`` in pixels.  ``exact`` maps the same names to exact-solution
+    arrays, drawn as lines against ``exact["x"]`` when given, else against ``x``; names missing
+    from ``exact`` get no line.  The title reads ``"{title}  t = {time:.3f}"`` unless ``title``
+    already contains ``"t ="``.  The figure is cached per (size, panel names) so that
+    consecutive movie frames reuse it (~90 ms a frame at 960x540 instead of ~280 ms).
+    """
+    width, height = (int(v) for v in size)
+    names = tuple(fields)
+    exact_names = tuple(k for k in names if exact and k in exact)
+    key = (width, height, names, exact_names)
+    plot = _PLOTS.get(key)
+    if plot is None:
+        if len(_PLOTS) >= 4:
+            _PLOTS.pop(next(iter(_PLOTS)))
+        plot = _PLOTS[key] = _ProfilePlot(names, exact_names, (width / 100, height / 100), 100)
+    plot.update(x, fields, exact, time, title)
+    plot.draw()
+    return _canvas_rgb(plot.fig, height, width)
+
+
+def save_profiles(path: PathLike, x, fields: Mapping[str, np.ndarray],
+                  exact: Optional[Mapping[str, np.ndarray]], time: float, title: str = "") -> Path:
+    """Write ``profiles.png`` (numerical dots against exact lines) atomically; returns the path."""
+    from .io import _atomic_path
+
+    names = tuple(fields)
+    plot = _ProfilePlot(names, [k for k in names if exact and k in exact], (12.0, 6.75), 120)
+    plot.update(x, fields, exact, time, title)
+    with _atomic_path(path, ".png") as tmp:
+        plot.fig.savefig(tmp, format="png")
+    return Path(path)

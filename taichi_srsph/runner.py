@@ -1,0 +1,351 @@
+"""Run a scene to its end: outputs (snapshots, summary.json, movie, profiles) and progress.
+
+:func:`prepare` validates everything (scene name, parameters, numerics, combinations) before any
+file is written or any kernel compiled; :func:`run_scene` then initialises the backend, runs, and
+writes the outputs of design.md §2 into ``out`` (default ``runs/NAME``).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import shutil
+import sys
+import time as _time
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__, backend, io
+from .config import ConfigError, numerics_from, split_overrides
+from .scene import get as get_scene
+from .simulation import PhysicsError, Simulation
+from .state import FLUID
+
+
+@dataclasses.dataclass
+class Plan:
+    scene: object
+    params: dict
+    numerics: object
+    out: Path | None
+    movie: bool
+    quiet: bool
+
+
+@dataclasses.dataclass
+class Result:
+    summary: dict
+    state: dict  # final fluid-particle arrays, sorted by particle id
+    out: Path | None
+
+
+def prepare(name: str, overrides: dict | None = None, out=None, movie: bool = True,
+            quiet: bool = True) -> Plan:
+    """Validate a run; raises ConfigError with a one-line message on any bad input."""
+    scene = get_scene(name)
+    scene_over, num_over = split_overrides(dict(overrides or {}), scene.all_params())
+    params = scene.resolve(scene_over)
+    numerics = numerics_from(num_over)
+    if scene.t_end(params) is None:
+        raise ConfigError(f"scene {name} needs t_end")
+    return Plan(scene, params, numerics, Path(out) if out is not None else None, movie, quiet)
+
+
+class _Progress:
+    """A tqdm bar on stderr: t/t_end, steps/s, particle-steps/s, max γ."""
+
+    def __init__(self, t_end: float, particles: int, quiet: bool):
+        self.quiet, self.t_end, self.particles = quiet, t_end, particles
+        self.bar = None
+        if not quiet:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=t_end, file=sys.stderr, unit="t", dynamic_ncols=True,
+                            bar_format="{l_bar}{bar}| t={n:.4g}/{total:.4g} [{elapsed}<{remaining}{postfix}]")
+        self.t0 = _time.perf_counter()
+
+    def update(self, t: float, steps: int, max_lorentz: float):
+        if self.bar is None:
+            return
+        dt_wall = max(_time.perf_counter() - self.t0, 1e-9)
+        self.bar.n = min(t, self.t_end)
+        self.bar.set_postfix_str(f"{steps / dt_wall:.1f} steps/s, {steps * self.particles / dt_wall:.3g} "
+                                 f"particle-steps/s, max γ {max_lorentz:.4g}", refresh=False)
+        self.bar.refresh()
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _snapshot_particles(sim, gamma_ad: float, fluid: bool) -> dict:
+    a = sim.state.to_numpy()
+    sel = (a["kind"] == FLUID) if fluid else (a["kind"] != FLUID)
+    u = (a["H"] - 1.0) / gamma_ad
+    return {
+        "Coordinates": io.pad3(a["x"][sel]), "Velocities": io.pad3(a["vel"][sel]),
+        "ParticleIDs": a["pid"][sel].astype(np.int64), "BaryonNumbers": a["nu"][sel],
+        "SmoothingLengths": a["h"][sel], "LabDensities": a["N"][sel], "Densities": a["n"][sel],
+        "Pressures": a["p"][sel], "InternalEnergies": u[sel], "LorentzFactors": a["lorentz"][sel],
+        "CanonicalMomenta": io.pad3(a["S"][sel]), "CanonicalEnergies": a["e"][sel],
+    }
+
+
+def _flat_parameters(plan) -> dict:
+    return {**{k: v for k, v in plan.params.items()}, **plan.numerics.as_dict()}
+
+
+class _Outputs:
+    """Snapshots, movie frames and profiles of one run."""
+
+    def __init__(self, plan, sim, t_end):
+        self.plan, self.sim, self.t_end = plan, sim, t_end
+        self.out = plan.out
+        p = plan.params
+        self.snap_times = [t_end * k / p["snapshots"] for k in range(1, p["snapshots"] + 1)] \
+            if p["snapshots"] > 0 else []
+        # frames are also the cadence of the scene's time series (diagnostics), movie or not
+        self.frame_times = [t_end * k / (p["frames"] - 1) for k in range(p["frames"])]
+        self.series = []
+        self.renderer = None
+        self.scratch = None
+        self.n_snap = 0
+        self.movie = None
+        self.render_seconds = 0.0
+        self.last_snapshot = None
+
+    def open(self):
+        if self.out is None:
+            return
+        self.out.mkdir(parents=True, exist_ok=True)
+        if self.plan.movie:
+            from .render import MovieWriter
+
+            self.movie = MovieWriter(self.out / "movie.mp4", fps=self.plan.params["fps"])
+            self.movie.__enter__()
+
+    def next_time(self, t):
+        cands = [x for x in self.snap_times + self.frame_times if x > t * (1 + 1e-12) + 1e-300]
+        return min(cands) if cands else None
+
+    def due(self, t):
+        """Write what is due at time t (snapshots and frames)."""
+        eps = 1e-9 * self.t_end
+        if self.out is None:
+            while self.frame_times and self.frame_times[0] <= t + eps:
+                self.frame_times.pop(0)
+                self.sample()
+            return
+        while self.frame_times and self.frame_times[0] <= t + eps:
+            self.frame_times.pop(0)
+            self.frame(t)
+        while self.snap_times and self.snap_times[0] <= t + eps:
+            self.snap_times.pop(0)
+            self.snapshot()
+
+    def snapshot(self):
+        sim, plan = self.sim, self.plan
+        sim.finish_primitives()  # primitives at the current positions (does not alter the run)
+        path = self.out / io.snapshot_name(self.n_snap)
+        box = [list(b) for b in plan.scene_box]
+        box3 = [float(b[1] - b[0]) for b in box] + [0.0] * (3 - len(box))
+        io.write_snapshot(path, time=sim.time, step=sim.step_count, dimension=sim.dim, box_size=box3,
+                          scene=plan.scene.name, parameters=_flat_parameters(plan),
+                          particles=_snapshot_particles(sim, sim.gamma_ad, True))
+        self.n_snap += 1
+        self.last_snapshot = path
+
+    def sample(self):
+        """Append one row of the scene's time series (if it has one)."""
+        if self.plan.scene.sample is None:
+            return
+        self.sim.finish_primitives()
+        a = self.sim.state.to_numpy()
+        fluid = {k: v[a["kind"] == FLUID] for k, v in a.items()}
+        self.series.append(self.plan.scene.sample(self.sim, self.plan.params, fluid))
+
+    def frame(self, t):
+        self.sample()
+        if self.movie is None:
+            return
+        t0 = _time.perf_counter()
+        from . import render
+
+        plan, sim = self.plan, self.sim
+        sim.finish_primitives()
+        w, h = plan.params["movie_width"], plan.params["movie_height"]
+        if sim.dim == 2:
+            img = self._frame2d(t, w, h)
+        else:
+            a = sim.state.to_numpy(["x", "vel", "n", "p", "lorentz", "kind"])
+            f = a["kind"] == FLUID
+            x = a["x"][f, 0]
+            fields = {"n": a["n"][f], "p": a["p"][f], "vx": a["vel"][f, 0], "lorentz": a["lorentz"][f]}
+            if sim.vdim > 1:
+                fields["vt"] = np.abs(a["vel"][f, 1])
+            ex = plan.scene.exact(plan.params, np.sort(x), t) if plan.scene.exact and t > 0 else None
+            if ex is not None:
+                ex = {"x": np.sort(x), **{k: ex[k] for k in fields if k in ex}}
+            img = render.profile_frame(x, fields, ex, t, (w, h))
+        self.movie.write(img)
+        self.render_seconds += _time.perf_counter() - t0
+
+    def _frame2d(self, t, w, h):
+        """Splat the particles on the device (render.Renderer) and decorate the frame."""
+        from . import render
+        import taichi as ti
+
+        plan, sim = self.plan, self.sim
+        spec = dict(plan.scene.movie)
+        name = plan.params["movie_field"]
+        if name != "auto":
+            spec = {"field": name.replace("log", "") or name, "log": name.startswith("log")}
+        field, log = spec["field"], spec.get("log", False)
+        if self.renderer is None:
+            (x0, x1), (y0, y1) = self.plan.scene_box
+            # keep the world aspect ratio: fit the box into the frame (colour bar excluded)
+            bw = render.bar_width(h)
+            sx = (x1 - x0) / (w - bw)
+            sy = (y1 - y0) / h
+            s_ = max(sx, sy)
+            cx, cy = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
+            extent = (cx - 0.5 * s_ * (w - bw), cx + 0.5 * s_ * (w - bw), cy - 0.5 * s_ * h, cy + 0.5 * s_ * h)
+            label = {"lorentz": "Lorentz factor γ", "n": "rest-frame density n", "N": "lab density N",
+                     "p": "pressure P", "vx": "v_x", "vy": "v_y"}.get(field, field)
+            self.renderer = render.Renderer(w - bw, h, extent=extent, cmap=spec.get("cmap", "inferno"),
+                                            vmin=spec.get("vmin"), vmax=spec.get("vmax"), log=log,
+                                            label=label)
+            self.scratch = ti.field(sim.state.real, shape=sim.state.capacity)
+        st = sim.state
+        if field in ("vx", "vy"):
+            st.copy_component(st.vel, self.scratch, 0 if field == "vx" else 1, st.n_real)
+            val = self.scratch
+        else:
+            val = getattr(st, field)
+        img = self.renderer.render(st.x, val, st.h, st.n_real)
+        walls = [pl for b in sim.boundaries if hasattr(b, "polylines") for pl in b.polylines()]
+        return self.renderer.compose(img, time=t, walls=walls)
+
+    def profiles(self):
+        if self.out is None or self.sim.dim != 1:
+            return
+        from . import render
+
+        plan, sim = self.plan, self.sim
+        a = sim.state.to_numpy(["x", "vel", "n", "p", "lorentz", "kind"])
+        f = a["kind"] == FLUID
+        x = a["x"][f, 0]
+        fields = {"n": a["n"][f], "p": a["p"][f], "vx": a["vel"][f, 0], "lorentz": a["lorentz"][f]}
+        if sim.vdim > 1:
+            fields["vt"] = np.abs(a["vel"][f, 1])
+        xs = np.linspace(x.min(), x.max(), 4000)
+        ex = None
+        if plan.scene.exact:
+            e = plan.scene.exact(plan.params, xs, sim.time)
+            ex = {"x": xs, **{k: e[k] for k in fields if k in e}}
+        render.save_profiles(self.out / "profiles.png", x, fields, ex, sim.time,
+                             f"{plan.scene.name}  t = {sim.time:.4g}")
+
+    def close(self):
+        if self.movie is not None:
+            self.movie.__exit__(None, None, None)
+            self.movie = None
+
+
+def run_scene(name: str, overrides: dict | None = None, *, out=None, arch: str | None = None,
+              precision: str | None = None, t_end: float | None = None, movie: bool = False,
+              quiet: bool = True, **kw) -> Result:
+    """Run scene ``name``.  ``overrides`` / ``**kw`` are ``--set`` keys (scene or numerics).
+
+    With ``out=None`` nothing is written (library use); the CLI passes ``runs/NAME``."""
+    overrides = {**(overrides or {}), **kw}
+    if arch is not None:
+        overrides["arch"] = arch
+    if precision is not None:
+        overrides["precision"] = precision
+    if t_end is not None:
+        overrides["t_end"] = t_end
+    plan = prepare(name, overrides, out=out, movie=movie, quiet=quiet)
+    return execute(plan)
+
+
+def execute(plan: Plan) -> Result:
+    scene, params, num = plan.scene, plan.params, plan.numerics
+    info = backend.init(num.arch, num.precision)
+    wall0 = _time.perf_counter()
+    setup = scene.build(params)
+    plan.scene_box = setup.box
+    gamma_ad = scene.gamma_ad(params)
+    t_end = float(scene.t_end(params))
+    sim = Simulation(setup, num, gamma_ad)
+    compile_t0 = _time.perf_counter()
+    outputs = _Outputs(plan, sim, t_end)
+    status, message = "completed", None
+    totals0 = sim.totals()
+    n_fluid = int(np.sum(np.asarray(setup.kind) == FLUID))
+    progress = _Progress(t_end, n_fluid, plan.quiet)
+    step_wall = 0.0
+    try:
+        outputs.open()
+        if plan.out is not None:
+            outputs.snapshot()
+            outputs.due(0.0)
+        max_steps = params["max_steps"]
+        while sim.time < t_end * (1 - 1e-12) and sim.step_count < max_steps:
+            target = outputs.next_time(sim.time)
+            target = t_end if target is None else min(target, t_end)
+            ts = _time.perf_counter()
+            sim.step(dt_max=target - sim.time)
+            step_wall += _time.perf_counter() - ts
+            if abs(sim.time - target) <= 1e-12 * t_end:
+                sim.time = target  # land on output times exactly
+            outputs.due(sim.time)
+            if sim.step_count % 20 == 0:
+                progress.update(sim.time, sim.step_count, float(sim.state.lorentz.to_numpy()[: sim.state.n_real].max()))
+        sim.finish_primitives()
+    except PhysicsError as err:
+        status, message = "failed", str(err)
+    except KeyboardInterrupt:
+        status, message = "interrupted", "interrupted by the user"
+    finally:
+        progress.close()
+        outputs.close()
+    wall = _time.perf_counter() - wall0
+    a = sim.state.to_numpy()
+    fluid = {k: v[a["kind"] == FLUID] for k, v in a.items()}
+    totals1 = sim.totals()
+    from .diagnostics import drift
+
+    e_drift, m_drift = drift(totals0, totals1)
+    conserving = not any(np.asarray(setup.kind) != FLUID) and all(getattr(b, "conservative", False)
+                                                                   for b in setup.boundaries)
+    diag = {}
+    if scene.diagnostics is not None and status == "completed":
+        if scene.sample is not None:
+            diag = scene.diagnostics(sim, params, fluid, outputs.series)
+        else:
+            diag = scene.diagnostics(sim, params, fluid)
+    summary = {
+        "scene": scene.name, "parameters": _flat_parameters(plan), "arch": info.arch,
+        "precision": info.precision, "particles": n_fluid, "particles_total": int(sim.state.n_real),
+        "steps": sim.step_count, "time": sim.time, "t_end": t_end, "wall_seconds": wall,
+        "step_seconds": step_wall,
+        "particle_steps_per_second": n_fluid * sim.step_count / step_wall if step_wall > 0 else None,
+        "energy_drift": e_drift if conserving else None,
+        "momentum_drift": m_drift if conserving else None,
+        "energy_drift_with_boundaries": e_drift, "momentum_drift_with_boundaries": m_drift,
+        "totals_initial": totals0, "totals_final": totals1,
+        "status": status, "message": message, "render_seconds": outputs.render_seconds,
+        "code_version": __version__, "diagnostics": diag,
+    }
+    if plan.out is not None:
+        if status == "completed":
+            if outputs.snap_times or outputs.last_snapshot is None:
+                outputs.snapshot()
+            outputs.profiles()
+            if scene.report is not None:
+                scene.report(plan.out, params, diag)
+        elif status == "interrupted":
+            outputs.snapshot()
+        io.write_summary(plan.out / "summary.json", summary)
+    return Result(summary, fluid, plan.out)

@@ -1,0 +1,174 @@
+"""Wiring of one SRGSPH run: state + grid + hydro passes + boundary hooks.
+
+One step (design.md §1): grid binning and reordering → boundary ghosts → h from V*_p (previous h)
+→ V_p, N → primitive recovery → Δt → gradients → pair Riemann problems and forces → forward Euler
+update → boundary post-step hooks.  ``step()`` advances once; ``run()`` loops with callbacks.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from . import backend, eos, riemann
+from .config import Numerics
+from .hydro import Hydro
+from .kernel import CUTOFF
+from .neighbours import Grid
+from .state import FLUID, FROZEN, ParticleState
+
+
+class PhysicsError(RuntimeError):
+    """A particle reached a non-finite or unphysical state; carries the particle's description."""
+
+
+@dataclasses.dataclass
+class Setup:
+    """Initial particles of a scene (host arrays, one row per particle).
+
+    ``x`` (M, dim) positions; ``vel`` (M, vdim) velocities; ``p`` pressures; ``nu`` baryon numbers;
+    ``kind`` FLUID/FROZEN; ``h0`` a first guess of h (e.g. the lattice spacing).  The rest-frame
+    density is *not* given: it follows from the kernel sum, n = ν/(γ V) (KIS25 §2.3), while P is
+    imposed, so an initial pressure jump sits exactly where the scene puts it.
+    """
+
+    dim: int
+    vdim: int
+    x: np.ndarray
+    vel: np.ndarray
+    p: np.ndarray
+    nu: np.ndarray
+    kind: np.ndarray
+    h0: np.ndarray
+    boundaries: list = dataclasses.field(default_factory=list)
+    box: tuple = ((0.0, 1.0),)
+
+
+class Simulation:
+    def __init__(self, setup: Setup, numerics: Numerics, gamma_ad: float, capacity: int | None = None):
+        self.numerics, self.gamma_ad = numerics, float(gamma_ad)
+        self.dim, self.vdim = setup.dim, setup.vdim
+        m = len(setup.x)
+        extra = sum(b.ghost_capacity(setup, numerics) for b in setup.boundaries)
+        self.state = ParticleState(setup.dim, setup.vdim, capacity or (m + extra))
+        self.grid = Grid(setup.dim, self.state.capacity)
+        self.hydro = Hydro(self.state, self.grid, numerics, gamma_ad, riemann.get(numerics.riemann))
+        self.boundaries = list(setup.boundaries)
+        self.time, self.step_count, self.dt = 0.0, 0, 0.0
+        self._load(setup)
+
+    # ---- initial state ----------------------------------------------------------------------
+    def _load(self, setup: Setup):
+        m, vdim = len(setup.x), setup.vdim
+        z = np.zeros(m)
+        arrays = {"x": setup.x.reshape(m, -1), "vel": setup.vel.reshape(m, vdim), "S": np.zeros((m, vdim)),
+                  "e": z, "nu": setup.nu, "h": setup.h0, "kind": setup.kind,
+                  "pid": np.arange(m), "n": z + 1.0, "p": setup.p, "lorentz": z + 1.0, "V": z, "N": z,
+                  "H": z + 1.0, "cs": z}
+        self.state.load(arrays)
+        self._bin()
+        self.hydro.h_max_abs[None] = 1e30
+        # iterate h = η V*^{1/d} to convergence at t = 0 (KIS25 §2.3); frozen particles too
+        kinds = self.state.kind.to_numpy()
+        self.state.kind.from_numpy(np.where(kinds == FROZEN, FLUID, kinds).astype(np.int32))
+        for _ in range(self.numerics.h_iterations):
+            change = self.hydro.smoothing_length(self.state.n_total)
+            self._bin()
+            if change < (1e-12 if backend.current().precision == "f64" else 1e-6):
+                break
+        self.hydro.density(self.state.n_total)
+        h_max0 = self.hydro.h_extreme(self.state.n_real)
+        self.hydro.h_max_abs[None] = self.numerics.h_cap * h_max0
+        # conserved variables from (n = N/γ, v, P): S = γHv, e = γH − P/N (KIS25 §1)
+        host = self.state.to_numpy(["pid", "vel", "p", "N"])  # rows sorted by pid = setup rows
+        v2 = np.sum(host["vel"] ** 2, axis=1)
+        lorentz = 1.0 / np.sqrt(1.0 - v2)
+        n = host["N"] / lorentz
+        H = eos.enthalpy_np(n, host["p"], self.gamma_ad)
+        S = (lorentz * H)[:, None] * host["vel"]
+        e = lorentz * H - host["p"] / host["N"]
+        cs = eos.sound_speed_np(H, self.gamma_ad)
+        self._set_by_pid(host["pid"], {"S": S, "e": e, "n": n, "lorentz": lorentz, "H": H, "cs": cs,
+                                       "kind": np.asarray(setup.kind)})
+        self._check(self.hydro.primitives(self.state.n_total))
+
+    def _set_by_pid(self, pid_sorted, values: dict):
+        """Write host arrays (rows sorted by pid) into the device slots holding those pids."""
+        slot_pid = self.state.pid.to_numpy()[: self.state.n_real]
+        rows = np.searchsorted(pid_sorted, slot_pid)
+        for name, arr in values.items():
+            field = getattr(self.state, name)
+            full = field.to_numpy()
+            full[: self.state.n_real] = np.asarray(arr)[rows].astype(full.dtype).reshape(
+                full[: self.state.n_real].shape)
+            field.from_numpy(full)
+
+    # ---- one step -----------------------------------------------------------------------------
+    def _bin(self):
+        """Sort real particles by cell, add boundary ghosts, bin everything."""
+        s, h = self.state, self.hydro
+        h_max = h.h_extreme(s.n_real)
+        self.grid.build(s.x, s.n_real, 1.5 * h_max)
+        self.grid.sort_particles(s, s.n_real)
+        s.n_total = s.n_real
+        for b in self.boundaries:
+            b.make_ghosts(self)
+        if s.n_total > s.n_real:
+            self.grid.build(s.x, s.n_total, 1.5 * h.h_extreme(s.n_total))
+        return h_max
+
+    def _refresh_ghosts(self):
+        for b in self.boundaries:
+            b.refresh_ghosts(self)
+
+    def _check(self, bad_slot: int):
+        if bad_slot < 0:
+            return
+        s = self.state
+        fields = {k: getattr(s, k).to_numpy()[bad_slot] for k in ("pid", "x", "vel", "n", "p", "lorentz",
+                                                                     "S", "e", "N", "h")}
+        desc = ", ".join(f"{k}={np.array2string(np.asarray(v), precision=6)}" for k, v in fields.items())
+        raise PhysicsError(f"unphysical state at step {self.step_count}, t={self.time:.6g}: "
+                           f"particle {int(fields['pid'])}: {desc}")
+
+    def step(self, dt_max: float | None = None) -> float:
+        s, hy = self.state, self.hydro
+        self._bin()
+        hy.smoothing_length(s.n_total)
+        self._refresh_ghosts()
+        hy.density(s.n_total)
+        self._check(hy.primitives(s.n_total))
+        self._refresh_ghosts()
+        dt = hy.timestep(s.n_total)
+        if not math.isfinite(dt) or dt <= 0.0:
+            raise PhysicsError(f"time step {dt} at step {self.step_count}, t={self.time:.6g}")
+        if dt_max is not None:
+            dt = min(dt, dt_max)
+        h_max = hy.h_extreme(s.n_total)
+        hy.gradients(s.n_total)
+        hy.forces(s.n_total, h_max, dt)
+        hy.update(s.n_total, dt)
+        for b in self.boundaries:
+            b.after_step(self, dt)
+        self.time += dt
+        self.step_count += 1
+        self.dt = dt
+        return dt
+
+    def finish_primitives(self):
+        """Recompute h, V, N and primitives at the current positions (for output)."""
+        s, hy = self.state, self.hydro
+        self._bin()
+        hy.density(s.n_total)
+        self._check(hy.primitives(s.n_total))
+
+    # ---- diagnostics helpers ------------------------------------------------------------------
+    def totals(self) -> dict:
+        """Σν e and Σν S over fluid particles, summed on the host in f64 (math.fsum)."""
+        a = self.state.to_numpy(["nu", "e", "S", "kind"])
+        f = a["kind"] == FLUID
+        nu = a["nu"][f].astype(np.float64)
+        energy = math.fsum(nu * a["e"][f].astype(np.float64))
+        mom = [math.fsum(nu * a["S"][f, d].astype(np.float64)) for d in range(self.vdim)]
+        return {"energy": energy, "momentum": mom, "baryons": math.fsum(nu)}

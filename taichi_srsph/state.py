@@ -1,0 +1,109 @@
+"""Particle state: Taichi fields as a struct of arrays.
+
+Every particle carries its position x (``dim`` components), canonical momentum per baryon S and
+velocity v (``vdim ≥ dim`` components: a 1D tube may carry a tangential velocity), canonical
+energy per baryon e, baryon number ν, smoothing length h, and a ``kind``:
+
+* ``FLUID``  — evolved;
+* ``FROZEN`` — a buffer particle: enters every sum with its initial state, never moves;
+* ``GHOST``  — a mirror image made by a wall boundary each step (slots past ``n_real``).
+
+Fields in :data:`CARRIED` persist from step to step and travel together when the neighbour grid
+reorders particles by cell; the rest are recomputed every step.  ``pid`` is the permanent
+particle id, so host output (:meth:`to_numpy`) is always returned sorted by id.
+"""
+
+import numpy as np
+import taichi as ti
+
+from . import backend
+
+FLUID, FROZEN, GHOST = 0, 1, 2
+
+#: persistent per-particle fields (name → "scalar" | "pos" | "vel" | "int")
+CARRIED = {
+    "x": "pos", "S": "vel", "e": "scalar", "nu": "scalar", "h": "scalar", "kind": "int",
+    "pid": "int", "vel": "vel", "n": "scalar", "p": "scalar", "lorentz": "scalar",
+    "V": "scalar", "N": "scalar", "H": "scalar", "cs": "scalar",
+}
+#: per-step work fields
+WORK = {
+    "Vstar": "scalar", "dS": "vel", "de": "scalar", "grad_n": "pos", "grad_p": "pos",
+    "grad_V": "pos", "grad_v": "velgrad", "src": "int", "tr": "int",
+}
+
+
+@ti.data_oriented
+class ParticleState:
+    """Owns the particle fields (capacity ``capacity``: real particles plus ghost slots)."""
+
+    def __init__(self, dim: int, vdim: int, capacity: int):
+        if vdim < dim:
+            raise ValueError("vdim must be >= dim")
+        self.dim, self.vdim, self.capacity = dim, vdim, capacity
+        self.real = backend.real()
+        self.n_real = 0  # fluid + frozen particles, stored first
+        self.n_total = 0  # n_real + ghosts
+        shapes = {"scalar": (), "pos": (dim,), "vel": (vdim,), "velgrad": (vdim, dim), "int": ()}
+        for name, kind in {**CARRIED, **WORK}.items():
+            setattr(self, name, self._make(kind))
+        self._tmp = {kind: self._make(kind) for kind in set(CARRIED.values())}
+        self._shapes = shapes
+
+    def _make(self, kind):
+        n = self.capacity
+        if kind == "int":
+            return ti.field(ti.i32, shape=n)
+        if kind == "scalar":
+            return ti.field(self.real, shape=n)
+        if kind == "pos":
+            return ti.Vector.field(self.dim, self.real, shape=n)
+        if kind == "vel":
+            return ti.Vector.field(self.vdim, self.real, shape=n)
+        return ti.Matrix.field(self.vdim, self.dim, self.real, shape=n)
+
+    # ---- reordering -------------------------------------------------------------------------
+    @ti.kernel
+    def _gather(self, f: ti.template(), tmp: ti.template(), order: ti.template(), count: ti.i32):
+        for k in range(count):
+            tmp[k] = f[order[k]]
+        for k in range(count):
+            f[k] = tmp[k]
+
+    def permute(self, order, count: int):
+        """Reorder the first ``count`` particles: new slot k holds old particle ``order[k]``."""
+        for name, kind in CARRIED.items():
+            self._gather(getattr(self, name), self._tmp[kind], order, count)
+
+    @ti.kernel
+    def copy_component(self, vec: ti.template(), out: ti.template(), k: ti.i32, count: ti.i32):
+        """out[i] = vec[i][k] for the first ``count`` slots (e.g. v_x for rendering)."""
+        for i in range(count):
+            out[i] = vec[i][k]
+
+    # ---- host transfer ----------------------------------------------------------------------
+    def load(self, arrays: dict):
+        """Fill the first M slots from host arrays (M = len(arrays['x'])): every CARRIED key."""
+        m = len(arrays["x"])
+        if m > self.capacity:
+            raise ValueError(f"{m} particles exceed the capacity {self.capacity}")
+        for name, kind in CARRIED.items():
+            field = getattr(self, name)
+            full = field.to_numpy()
+            a = np.asarray(arrays[name])
+            if kind in ("pos", "vel") and a.ndim == 1:
+                a = a[:, None]
+            full[:m] = a.astype(full.dtype).reshape(full[:m].shape)
+            field.from_numpy(full)
+        self.n_real = self.n_total = m
+
+    def to_numpy(self, names=None, include_frozen: bool = True) -> dict:
+        """Host copies of real particles (no ghosts), sorted by particle id."""
+        names = list(CARRIED) if names is None else list(names)
+        m = self.n_real
+        pid = self.pid.to_numpy()[:m]
+        kind = self.kind.to_numpy()[:m]
+        order = np.argsort(pid, kind="stable")
+        if not include_frozen:
+            order = order[kind[order] == FLUID]
+        return {name: getattr(self, name).to_numpy()[:m][order] for name in names}
