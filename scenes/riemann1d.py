@@ -84,9 +84,9 @@ def build(p) -> Setup:
         nu_r = N_r * len_r / n_right
     dx_r = len_r / n_right
     nb = p["buffer"]
-    kl = np.arange(-nb, p["n_left"])
-    kr = np.arange(0, n_right + nb)
-    x = np.concatenate([p["x0"] - (kl[::-1] + 0.5) * dx_l, p["x0"] + (kr + 0.5) * dx_r])
+    kl = np.arange(p["n_left"] + nb)[::-1]  # lattice index counted leftwards from x0
+    kr = np.arange(n_right + nb)
+    x = np.concatenate([p["x0"] - (kl + 0.5) * dx_l, p["x0"] + (kr + 0.5) * dx_r])
     left = np.concatenate([np.ones(len(kl), bool), np.zeros(len(kr), bool)])
     kind = np.full(len(x), FLUID, np.int32)
     kind[:nb] = FROZEN
@@ -121,9 +121,7 @@ def diagnose(sim, p, a):
     star = reference.star_state(left, right, p["gamma_ad"])
     out["exact_star"] = {"p_star": star.p_star, "v_star": star.v_star, "n_l_star": star.n_l_star,
                          "n_r_star": star.n_r_star}
-    xi_grid = np.linspace(-1.0, 1.0, 40001)
-    sampled = reference.sample(left, right, p["gamma_ad"], xi_grid)
-    windows = diagnostics.plateau_windows(xi_grid, {"n": sampled[0], "p": sampled[1]})
+    windows = diagnostics.plateau_windows(star)
     xi = (x - p["x0"]) / t
 
     def exact_at(xis):

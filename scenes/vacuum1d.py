@@ -43,8 +43,8 @@ def _validate(p):
 def build(p) -> Setup:
     npart, nb = p["particles"], p["buffer"]
     dx = -p["x_min"] / npart
-    k = np.arange(-nb, npart)
-    x = -(k[::-1] + 0.5) * dx
+    k = np.arange(npart + nb)[::-1]  # lattice index counted leftwards from the edge x = 0
+    x = -(k + 0.5) * dx
     kind = np.full(len(x), FLUID, np.int32)
     kind[:nb] = FROZEN
     m = len(x)

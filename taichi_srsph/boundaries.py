@@ -109,11 +109,14 @@ class ImageBoundary:
         return ok
 
     @ti.kernel
-    def _make(self, s: ti.template(), n_from: ti.i32, start: ti.i32, r: ti.f64) -> ti.i32:
+    def _make(self, s: ti.template(), g: ti.template(), n_from: ti.i32, start: ti.i32,
+              reach: ti.f64) -> ti.i32:
         ti.loop_config(serialize=True)  # deterministic ghost order
         cap = s.capacity
         count = start
         for i in range(n_from):
+            # the image is needed within the widest kernel that can reach it
+            r = reach * ti.cast(ti.max(s.h[i], g.h_near(s.x[i])), ti.f64)
             for k in range(self.nimg):
                 if self.selects(k, s.x[i], r):
                     if count < cap:
@@ -147,10 +150,8 @@ class ImageBoundary:
 
     def make_ghosts(self, sim):
         s = sim.state
-        h_max = sim.hydro.h_extreme(s.n_total)
-        r = self.reach(sim.numerics) * h_max
         self.g0 = s.n_total
-        count = self._make(s, s.n_total, s.n_total, r)
+        count = self._make(s, sim.grid, s.n_total, s.n_total, self.reach(sim.numerics))
         if count > s.capacity:
             raise BoundaryError(f"{count - s.n_real} boundary ghosts exceed the capacity "
                                 f"{s.capacity - s.n_real}; lower h_cap or the resolution")

@@ -21,37 +21,18 @@ def l1_errors(V, fields: dict, exact: dict) -> dict:
     return {k: float(np.sum(w * np.abs(fields[k] - exact[k])) / np.sum(w)) for k in exact if k in fields}
 
 
-def plateau_windows(xi_grid, exact: dict, rel_tol: float = 1e-9, shrink: float = 0.15) -> dict:
-    """Left/right star plateaus (ξ ranges) found on a fine ξ grid of the exact solution.
-
-    The star region is where the exact p equals p* (constant) away from the initial states; the
-    contact splits it where n jumps."""
-    p, n = exact["p"], exact["n"]
-    if not np.any(p > 0):
+def plateau_windows(star, shrink: float = 0.15) -> dict:
+    """ξ ranges of the left and right star plateaus of an exact solution (reference.StarState):
+    left from the left wave's tail to the contact, right from the contact to the right wave's
+    tail; each shrunk by ``shrink`` of its width on both sides."""
+    if star.vacuum:
         return {}
     out = {}
-    # contiguous runs of constant (p, n)
-    same = (np.abs(np.diff(p)) <= rel_tol * np.abs(p[1:]) + 1e-300) & \
-           (np.abs(np.diff(n)) <= rel_tol * np.abs(n[1:]) + 1e-300)
-    runs, start = [], 0
-    for k, flag in enumerate(same):
-        if not flag:
-            runs.append((start, k))
-            start = k + 1
-    runs.append((start, len(p) - 1))
-    runs = [r for r in runs if r[1] - r[0] > 5]
-    if len(runs) < 3:
-        return {}
-    # the first and last runs are the unperturbed states; the star plateaus are the runs next to
-    # the contact: the pair of adjacent runs with equal p and different n
-    for a, b in zip(runs[1:-1], runs[2:-1]):
-        if abs(p[a[0]] - p[b[0]]) <= 1e-7 * abs(p[a[0]]) and abs(n[a[0]] - n[b[0]]) > 1e-7 * abs(n[a[0]]):
-            for name, (i0, i1) in (("left", a), ("right", b)):
-                lo, hi = xi_grid[i0], xi_grid[i1]
-                w = hi - lo
-                out[name] = (lo + shrink * w, hi - shrink * w)
-            return out
-    return {}
+    for name, lo, hi in (("left", star.xi_l[1], star.v_star), ("right", star.v_star, star.xi_r[1])):
+        w = hi - lo
+        if w > 0:
+            out[name] = (lo + shrink * w, hi - shrink * w)
+    return out
 
 
 def plateau_medians(xi, fields: dict, windows: dict, exact_at) -> dict:

@@ -36,6 +36,7 @@ class Hydro:
         self.h_max_abs = ti.field(state.real, shape=())  # cap on h (free edges)
         self.h_max_abs[None] = 1e30
         self.red = ti.field(state.real, shape=())
+        self.red2 = ti.field(state.real, shape=())
         self.red_i = ti.field(ti.i32, shape=())
 
     # ---- smoothing length (KIS25 §2.3, method spec §2.3) ------------------------------------
@@ -253,13 +254,13 @@ class Hydro:
         return out
 
     @ti.kernel
-    def forces(self, count: ti.i32, h_max: ti.f64, dt: ti.f64):
+    def forces(self, count: ti.i32, dt: ti.f64):
         """Accumulate νᵢ dSᵢ/dt and νᵢ deᵢ/dt for fluid particles (KIS25 §2.4; spec §2.5)."""
         for i in range(count):
             if self.s.kind[i] == FLUID:
                 fS = ti.Vector.zero(self.s.real, self.vdim)
                 fe = 0.0
-                reach = R_FORCE * ti.max(self.s.h[i], ti.cast(h_max, self.s.real))
+                reach = R_FORCE * ti.max(self.s.h[i], self.g.h_near(self.s.x[i]))
                 lo, hi = self.g.stencil(self.s.x[i], reach)
                 for c in ti.grouped(ti.ndrange(*[(lo[d], hi[d] + 1) for d in ti.static(range(self.dim))])):
                     a, b = self.g.cell_range(c)
@@ -298,8 +299,14 @@ class Hydro:
                     self.s.x[i][d] += dtr * self.s.vel[i][d]
 
     @ti.kernel
-    def h_extreme(self, count: ti.i32) -> ti.f64:
-        self.red[None] = 0.0
+    def _h_range(self, count: ti.i32):
+        self.red[None] = 1e30
+        self.red2[None] = 0.0
         for i in range(count):
-            ti.atomic_max(self.red[None], self.s.h[i])
-        return ti.cast(self.red[None], ti.f64)
+            ti.atomic_min(self.red[None], self.s.h[i])
+            ti.atomic_max(self.red2[None], self.s.h[i])
+
+    def h_range(self, count: int):
+        """(min h, max h) over the first ``count`` particles."""
+        self._h_range(count)
+        return float(self.red[None]), float(self.red2[None])

@@ -38,6 +38,10 @@ class Grid:
         self.origin = ti.Vector.field(dim, real, shape=())
         self.ncell = ti.Vector.field(dim, ti.i32, shape=())
         self.cs = ti.field(real, shape=())
+        # largest h within `reach` of each cell (max-filter of the per-cell maximum): lets a
+        # particle search exactly as far as the widest kernel that can touch it
+        self.hcell = ti.field(real, shape=self.max_cells)
+        self.hnear = ti.field(real, shape=self.max_cells)
         self.n_particles = 0
         self.cell_size = 0.0
         self.shape = (0,) * dim
@@ -106,6 +110,55 @@ class Grid:
     def _identity(self, count: ti.i32):
         for k in range(count):
             self.order[k] = k
+
+    @ti.kernel
+    def _cell_hmax(self, h: ti.template(), count: ti.i32, ncells: ti.i32):
+        for c in range(ncells):
+            self.hcell[c] = 0.0
+        for i in range(count):
+            ti.atomic_max(self.hcell[self.cell_of[i]], h[i])
+
+    @ti.kernel
+    def _dilate(self, src: ti.template(), dst: ti.template(), axis: ti.i32, k: ti.i32, ncells: ti.i32):
+        """dst[c] = max of src over cells c ± k along ``axis`` (one separable max-filter pass)."""
+        for f in range(ncells):
+            # unflatten
+            c = ti.Vector([0] * self.dim)
+            rem = f
+            for dd in ti.static(range(self.dim)):
+                d = self.dim - 1 - dd
+                c[d] = rem % self.ncell[None][d]
+                rem //= self.ncell[None][d]
+            m = src[f]
+            lo = ti.max(c[axis] - k, 0)
+            hi = ti.min(c[axis] + k, self.ncell[None][axis] - 1)
+            for q in range(lo, hi + 1):
+                cc = c
+                cc[axis] = q
+                m = ti.max(m, src[self.flat(cc)])
+            dst[f] = m
+
+    @ti.func
+    def h_near(self, xi):
+        """Largest smoothing length of any particle within the dilation reach of xi's cell."""
+        return self.hnear[self.flat(self.cell_coord(xi))]
+
+    def dilate_h(self, h, reach: float, h_max: float):
+        """Fill ``hnear``: per-cell maximum of ``h``, max-filtered over reach·h_max."""
+        ncells = math.prod(self.shape)
+        self._cell_hmax(h, self.n_particles, ncells)
+        k = int(math.ceil(reach * h_max / self.cell_size))
+        src, dst = self.hcell, self.hnear
+        for axis in range(self.dim):
+            self._dilate(src, dst, axis, k, ncells)
+            src, dst = dst, src
+        if self.dim % 2 == 0:  # result must end in hnear
+            self._copy(self.hcell, self.hnear, ncells)
+
+    @ti.kernel
+    def _copy(self, a: ti.template(), b: ti.template(), n: ti.i32):
+        for c in range(n):
+            b[c] = a[c]
 
     def build(self, x, count: int, cell_min: float):
         """Bin the first ``count`` positions of field ``x`` with cells of at least ``cell_min``."""

@@ -68,8 +68,7 @@ class Simulation:
                   "H": z + 1.0, "cs": z}
         self.state.load(arrays)
         self._bin()
-        self.hydro.h_max_abs[None] = 1e30
-        # iterate h = η V*^{1/d} to convergence at t = 0 (KIS25 §2.3); frozen particles too
+                # iterate h = η V*^{1/d} to convergence at t = 0 (KIS25 §2.3); frozen particles too
         kinds = self.state.kind.to_numpy()
         self.state.kind.from_numpy(np.where(kinds == FROZEN, FLUID, kinds).astype(np.int32))
         for _ in range(self.numerics.h_iterations):
@@ -78,7 +77,7 @@ class Simulation:
             if change < (1e-12 if backend.current().precision == "f64" else 1e-6):
                 break
         self.hydro.density(self.state.n_total)
-        h_max0 = self.hydro.h_extreme(self.state.n_real)
+        h_max0 = self.hydro.h_range(self.state.n_real)[1]
         self.hydro.h_max_abs[None] = self.numerics.h_cap * h_max0
         # conserved variables from (n = N/γ, v, P): S = γHv, e = γH − P/N (KIS25 §1)
         host = self.state.to_numpy(["pid", "vel", "p", "N"])  # rows sorted by pid = setup rows
@@ -106,16 +105,25 @@ class Simulation:
 
     # ---- one step -----------------------------------------------------------------------------
     def _bin(self):
-        """Sort real particles by cell, add boundary ghosts, bin everything."""
-        s, h = self.state, self.hydro
-        h_max = h.h_extreme(s.n_real)
-        self.grid.build(s.x, s.n_real, 1.5 * h_max)
-        self.grid.sort_particles(s, s.n_real)
+        """Sort real particles by cell, add boundary ghosts, bin everything.
+
+        Cells are 1.5 h_min wide (at least h_max/8), so each particle's stencil covers its own
+        kernel; ``grid.hnear`` then holds, per cell, the largest h within reach — the widest
+        kernel that can touch a particle there (used by the force pass and by the ghosts)."""
+        s, hy, g = self.state, self.hydro, self.grid
+        reach = max(CUTOFF["density"] * self.numerics.c_smooth, CUTOFF["force"])
+        h_min, h_max = hy.h_range(s.n_real)
+        g.build(s.x, s.n_real, max(1.5 * h_min, h_max / 8.0))
+        g.sort_particles(s, s.n_real)
         s.n_total = s.n_real
-        for b in self.boundaries:
-            b.make_ghosts(self)
-        if s.n_total > s.n_real:
-            self.grid.build(s.x, s.n_total, 1.5 * h.h_extreme(s.n_total))
+        if self.boundaries:
+            g.dilate_h(s.h, reach, h_max)
+            for b in self.boundaries:
+                b.make_ghosts(self)
+            if s.n_total > s.n_real:
+                h_min, h_max = hy.h_range(s.n_total)
+                g.build(s.x, s.n_total, max(1.5 * h_min, h_max / 8.0))
+        g.dilate_h(s.h, reach, h_max)
         return h_max
 
     def _refresh_ghosts(self):
@@ -145,9 +153,8 @@ class Simulation:
             raise PhysicsError(f"time step {dt} at step {self.step_count}, t={self.time:.6g}")
         if dt_max is not None:
             dt = min(dt, dt_max)
-        h_max = hy.h_extreme(s.n_total)
         hy.gradients(s.n_total)
-        hy.forces(s.n_total, h_max, dt)
+        hy.forces(s.n_total, dt)
         hy.update(s.n_total, dt)
         for b in self.boundaries:
             b.after_step(self, dt)
