@@ -51,9 +51,13 @@ def _params(**defaults):
     }
 
 
-def _validate(p):
+def _validate_xrange(p):
     if not p["x_min"] < p["x0"] < p["x_max"]:
         raise ConfigError(f"need x_min < x0 < x_max, got {p['x_min']}, {p['x0']}, {p['x_max']}")
+
+
+def _validate(p):
+    _validate_xrange(p)
     for side in ("l", "r"):
         v2 = p[f"vx_{side}"] ** 2 + p[f"vt_{side}"] ** 2
         if v2 >= 1.0:

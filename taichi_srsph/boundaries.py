@@ -129,24 +129,47 @@ class ImageBoundary:
                     count += 1
         return count
 
+    @ti.func
+    def _rot_vel(self, Rk, v, vdim: ti.template()):
+        """R applied to the spatial components of a vdim-vector; extra components unchanged."""
+        out = v
+        for a in ti.static(range(self.dim)):
+            acc = 0.0
+            for c in ti.static(range(self.dim)):
+                acc += Rk[a, c] * v[c]
+            out[a] = acc
+        return out
+
     @ti.kernel
     def _refresh(self, s: ti.template(), g0: ti.i32, g1: ti.i32):
+        """Copy the source's state into its images (vectors transformed by R)."""
         for g in range(g0, g1):
             i, k = s.src[g], s.tr[g]
             Rk = ti.cast(self.R[k], s.real)
-            for name in ti.static(("e", "nu", "h", "n", "p", "lorentz", "V", "N", "H", "cs", "Vstar")):
-                getattr(s, name)[g] = getattr(s, name)[i]
-            vi, Si = s.vel[i], s.S[i]
+            for f in ti.static([s.e, s.nu, s.h, s.n, s.p, s.lorentz, s.V, s.N, s.H, s.cs, s.Vstar]):
+                f[g] = f[i]
+            s.vel[g] = self._rot_vel(Rk, s.vel[i], s.vdim)
+            s.S[g] = self._rot_vel(Rk, s.S[i], s.vdim)
+
+    @ti.kernel
+    def _refresh_gradients(self, s: ti.template(), g0: ti.i32, g1: ti.i32):
+        """Images carry the transformed gradients of their source, so that the reconstructed
+        pair states at a mirror are exactly mirror-symmetric (a wall does no work)."""
+        for g in range(g0, g1):
+            i, k = s.src[g], s.tr[g]
+            Rk = ti.cast(self.R[k], s.real)
+            s.grad_n[g] = Rk @ s.grad_n[i]
+            s.grad_p[g] = Rk @ s.grad_p[i]
+            s.grad_V[g] = Rk @ s.grad_V[i]
+            Rv = ti.Matrix.identity(s.real, s.vdim)
             for a in ti.static(range(self.dim)):
-                va, Sa = 0.0, 0.0
                 for c in ti.static(range(self.dim)):
-                    va += Rk[a, c] * vi[c]
-                    Sa += Rk[a, c] * Si[c]
-                s.vel[g][a] = va
-                s.S[g][a] = Sa
-            for a in ti.static(range(self.dim, s.vdim)):
-                s.vel[g][a] = vi[a]
-                s.S[g][a] = Si[a]
+                    Rv[a, c] = Rk[a, c]
+            s.grad_v[g] = Rv @ s.grad_v[i] @ Rk.transpose()
+
+    def refresh_gradients(self, sim):
+        if self.g1 > self.g0:
+            self._refresh_gradients(sim.state, self.g0, self.g1)
 
     def make_ghosts(self, sim):
         s = sim.state

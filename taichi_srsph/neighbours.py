@@ -119,23 +119,17 @@ class Grid:
             ti.atomic_max(self.hcell[self.cell_of[i]], h[i])
 
     @ti.kernel
-    def _dilate(self, src: ti.template(), dst: ti.template(), axis: ti.i32, k: ti.i32, ncells: ti.i32):
+    def _dilate(self, src: ti.template(), dst: ti.template(), axis: ti.template(), k: ti.i32, ncells: ti.i32):
         """dst[c] = max of src over cells c ± k along ``axis`` (one separable max-filter pass)."""
+        stride = 1
+        for d in ti.static(range(axis + 1, self.dim)):
+            stride *= self.ncell[None][d]
+        n_a = self.ncell[None][axis]
         for f in range(ncells):
-            # unflatten
-            c = ti.Vector([0] * self.dim)
-            rem = f
-            for dd in ti.static(range(self.dim)):
-                d = self.dim - 1 - dd
-                c[d] = rem % self.ncell[None][d]
-                rem //= self.ncell[None][d]
+            c_a = (f // stride) % n_a
             m = src[f]
-            lo = ti.max(c[axis] - k, 0)
-            hi = ti.min(c[axis] + k, self.ncell[None][axis] - 1)
-            for q in range(lo, hi + 1):
-                cc = c
-                cc[axis] = q
-                m = ti.max(m, src[self.flat(cc)])
+            for q in range(ti.max(c_a - k, 0), ti.min(c_a + k, n_a - 1) + 1):
+                m = ti.max(m, src[f + (q - c_a) * stride])
             dst[f] = m
 
     @ti.func

@@ -290,8 +290,13 @@ def execute(plan: Plan) -> Result:
         if plan.out is not None:
             outputs.snapshot()
             outputs.due(0.0)
-        max_steps = params["max_steps"]
-        while sim.time < t_end * (1 - 1e-12) and sim.step_count < max_steps:
+        max_steps, max_wall = params["max_steps"], params["max_wall"]
+        while sim.time < t_end * (1 - 1e-12):
+            if sim.step_count >= max_steps or (max_wall > 0 and _time.perf_counter() - wall0 > max_wall):
+                status = "stopped"
+                message = (f"stopped at t = {sim.time:.6g} < t_end = {t_end:.6g} after {sim.step_count} "
+                           f"steps (max_steps={max_steps}, max_wall={max_wall})")
+                break
             target = outputs.next_time(sim.time)
             target = t_end if target is None else min(target, t_end)
             ts = _time.perf_counter()
@@ -320,7 +325,7 @@ def execute(plan: Plan) -> Result:
     conserving = not any(np.asarray(setup.kind) != FLUID) and all(getattr(b, "conservative", False)
                                                                    for b in setup.boundaries)
     diag = {}
-    if scene.diagnostics is not None and status == "completed":
+    if scene.diagnostics is not None and status in ("completed", "stopped"):
         if scene.sample is not None:
             diag = scene.diagnostics(sim, params, fluid, outputs.series)
         else:
@@ -345,7 +350,7 @@ def execute(plan: Plan) -> Result:
             outputs.profiles()
             if scene.report is not None:
                 scene.report(plan.out, params, diag)
-        elif status == "interrupted":
+        elif status in ("interrupted", "stopped"):
             outputs.snapshot()
         io.write_summary(plan.out / "summary.json", summary)
     return Result(summary, fluid, plan.out)

@@ -27,7 +27,8 @@ COMMON = {
     "movie_height": Param(540, int, "movie height in pixels", lo=64, hi=4320),
     "movie_field": Param("auto", str, "rendered field: auto, n, N, p, lorentz, vx, vy, logn, loglorentz",
                          choices=("auto", "n", "N", "p", "lorentz", "vx", "vy", "logn", "loglorentz")),
-    "max_steps": Param(10_000_000, int, "stop after this many steps", lo=1),
+    "max_steps": Param(10_000_000, int, "stop after this many steps (status 'stopped')", lo=1),
+    "max_wall": Param(0.0, float, "stop after this many wall-clock seconds; 0 = no limit", lo=0.0),
 }
 
 

@@ -153,7 +153,9 @@ class Simulation:
             raise PhysicsError(f"time step {dt} at step {self.step_count}, t={self.time:.6g}")
         if dt_max is not None:
             dt = min(dt, dt_max)
-        hy.gradients(s.n_total)
+        hy.gradients(s.n_real)
+        for b in self.boundaries:
+            b.refresh_gradients(self)
         hy.forces(s.n_total, dt)
         hy.update(s.n_total, dt)
         for b in self.boundaries:
