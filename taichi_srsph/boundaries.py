@@ -39,9 +39,13 @@ class ImageBoundary:
     (q, u, L): 0 ≤ (x−q)·u ≤ L.  Unused slabs/extents have m = 0 / L = INF."""
 
     conservative = False
+    #: wall images get an "energy guard" bit (see :meth:`Hydro.is_pair` / _solve_pairs): a pair
+    #: (i, image of j) exchanges energy only if its mirror partner (j, image of i) exists
+    guard = False
 
     def __init__(self, dim: int, images: list):
         self.dim = dim
+        self.bit0 = -1  # first global image bit, assigned by the Simulation
         self.images = images
         k = max(1, len(images))
         self.R = ti.Matrix.field(dim, dim, ti.f64, shape=k)
@@ -111,6 +115,7 @@ class ImageBoundary:
     @ti.kernel
     def _make(self, s: ti.template(), g: ti.template(), n_from: ti.i32, start: ti.i32,
               reach: ti.f64) -> ti.i32:
+        """Append the images of particles 0..n_from−1 after slot ``start`` (serialised)."""
         ti.loop_config(serialize=True)  # deterministic ghost order
         cap = s.capacity
         count = start
@@ -122,6 +127,10 @@ class ImageBoundary:
                     if count < cap:
                         s.src[count] = i
                         s.tr[count] = k
+                        s.gtr[count] = -1
+                        if ti.static(self.guard):
+                            s.gtr[count] = self.bit0 + k
+                            s.imask[i] |= 1 << (self.bit0 + k)
                         s.kind[count] = GHOST
                         s.pid[count] = -1 - s.pid[i]
                         xg = self.R[k] @ ti.cast(s.x[i], ti.f64) + self.b[k]
@@ -236,6 +245,8 @@ class Periodic(ImageBoundary):
 
 
 class Walls(ImageBoundary):
+    guard = True
+
     """Reflecting walls: ``segments`` is a list of (p0, p1, normal_into_fluid[, depth]) — depth is
     the wall's thickness behind the segment, beyond which no ghost is placed (so images of gas on
     one side of a thin wall never reach the other side); ``corners`` a list of (point, n1, n2)

@@ -38,6 +38,10 @@ class Hydro:
         self.red = ti.field(state.real, shape=())
         self.red2 = ti.field(state.real, shape=())
         self.red_i = ti.field(ti.i32, shape=())
+        self.npair = ti.field(ti.i32, shape=state.capacity)
+        self.poff = ti.field(ti.i64, shape=state.capacity)
+        self.pair_capacity = 0
+        self.n_pairs = 0
 
     # ---- smoothing length (KIS25 §2.3, method spec §2.3) ------------------------------------
     @ti.kernel
@@ -253,35 +257,119 @@ class Hydro:
             out = ti.min(ti.max(out, ti.min(f_own, f_other)), ti.max(f_own, f_other))
         return out
 
+    # ---- pair forces: each unordered pair solved once ----------------------------------------
+    @ti.func
+    def is_pair(self, i, j):
+        """Symmetric pair criterion: within 3√2·max(hᵢ, hⱼ), at least one member is fluid."""
+        r = self.s.x[i] - self.s.x[j]
+        rc = R_FORCE * ti.max(self.s.h[i], self.s.h[j])
+        return (r.dot(r) < rc * rc) and (self.s.kind[i] == FLUID or self.s.kind[j] == FLUID)
+
     @ti.kernel
-    def forces(self, count: ti.i32, dt: ti.f64):
-        """Accumulate νᵢ dSᵢ/dt and νᵢ deᵢ/dt for fluid particles (KIS25 §2.4; spec §2.5)."""
+    def _count_pairs(self, count: ti.i32):
+        for i in range(count):
+            c = 0
+            reach = R_FORCE * ti.max(self.s.h[i], self.g.h_near(self.s.x[i]))
+            lo, hi = self.g.stencil(self.s.x[i], reach)
+            for cc in ti.grouped(ti.ndrange(*[(lo[d], hi[d] + 1) for d in ti.static(range(self.dim))])):
+                a, b = self.g.cell_range(cc)
+                for k in range(a, b):
+                    j = self.g.order[k]
+                    if j > i and self.is_pair(i, j):
+                        c += 1
+            self.npair[i] = c
+
+    @ti.kernel
+    def _scan_pairs(self, count: ti.i32) -> ti.i64:
+        ti.loop_config(serialize=True)
+        total = ti.i64(0)
+        for i in range(count):
+            self.poff[i] = total
+            total += self.npair[i]
+        return total
+
+    @ti.kernel
+    def _solve_pairs(self, count: ti.i32, dt: ti.f64, pj: ti.template(), pc: ti.template(),
+                     pv: ti.template()):
+        """Riemann problem of every pair (i < j), stored at i's slice: j, P*V²K, v*."""
+        for i in range(count):
+            m = self.poff[i]
+            reach = R_FORCE * ti.max(self.s.h[i], self.g.h_near(self.s.x[i]))
+            lo, hi = self.g.stencil(self.s.x[i], reach)
+            for cc in ti.grouped(ti.ndrange(*[(lo[d], hi[d] + 1) for d in ti.static(range(self.dim))])):
+                a, b = self.g.cell_range(cc)
+                for k in range(a, b):
+                    j = self.g.order[k]
+                    if j > i and self.is_pair(i, j):
+                        coef, v_star = self.pair(i, j, self.s.x[i] - self.s.x[j], ti.cast(dt, self.s.real))
+                        # energy guard at walls: the work of (i, image of j) is cancelled by its
+                        # mirror partner (j, image of i); where that partner does not exist
+                        # (segment ends, wall depth), the pair exchanges momentum only, so
+                        # static walls do no work (Σνe conserved to round-off)
+                        if self.s.kind[j] == GHOST and self.s.gtr[j] >= 0:
+                            if (self.s.imask[i] >> self.s.gtr[j]) & 1 == 0:
+                                v_star = 0.0
+                        pj[m] = j
+                        pc[m] = coef
+                        pv[m] = v_star
+                        m += 1
+
+    @ti.kernel
+    def _accumulate(self, count: ti.i32, pj: ti.template(), pc: ti.template(), pv: ti.template()):
+        """νᵢṠᵢ = Σⱼ P*V²K r_ij, νᵢėᵢ = Σⱼ P*v*|r_ij|V²K: each pair term read from the lower
+        slot's slice (the same numbers for i and j, with opposite signs: exact antisymmetry)."""
         for i in range(count):
             if self.s.kind[i] == FLUID:
                 fS = ti.Vector.zero(self.s.real, self.vdim)
                 fe = 0.0
+                m = self.poff[i]
                 reach = R_FORCE * ti.max(self.s.h[i], self.g.h_near(self.s.x[i]))
                 lo, hi = self.g.stencil(self.s.x[i], reach)
-                for c in ti.grouped(ti.ndrange(*[(lo[d], hi[d] + 1) for d in ti.static(range(self.dim))])):
-                    a, b = self.g.cell_range(c)
+                for cc in ti.grouped(ti.ndrange(*[(lo[d], hi[d] + 1) for d in ti.static(range(self.dim))])):
+                    a, b = self.g.cell_range(cc)
                     for k in range(a, b):
                         j = self.g.order[k]
-                        if j != i:
-                            r = self.s.x[i] - self.s.x[j]
-                            rc = R_FORCE * ti.max(self.s.h[i], self.s.h[j])
-                            if r.dot(r) < rc * rc:
-                                sign = 1.0
-                                first, second = i, j  # canonical orientation: lower slot is "right"
-                                if j < i:
-                                    first, second = j, i
-                                    sign = -1.0
-                                rr = self.s.x[first] - self.s.x[second]
-                                coef, v_star = self.pair(first, second, rr, ti.cast(dt, self.s.real))
-                                for d in ti.static(range(self.dim)):
-                                    fS[d] += sign * coef * rr[d]
-                                fe += sign * coef * v_star * ti.sqrt(rr.dot(rr))
+                        if j != i and self.is_pair(i, j):
+                            coef = 0.0
+                            v_star = 0.0
+                            sign = 1.0
+                            rr = self.s.x[i] - self.s.x[j]
+                            if j > i:
+                                coef, v_star = pc[m], pv[m]
+                                m += 1
+                            else:  # stored in j's slice: find i there
+                                sign = -1.0
+                                rr = self.s.x[j] - self.s.x[i]
+                                q = self.poff[j]
+                                end = q + self.npair[j]
+                                while q < end and pj[q] != i:
+                                    q += 1
+                                if q < end:
+                                    coef, v_star = pc[q], pv[q]
+                                else:  # cannot happen: the pair criterion is symmetric
+                                    self.red_i[None] = i
+                            for d in ti.static(range(self.dim)):
+                                fS[d] += sign * coef * rr[d]
+                            fe += sign * coef * v_star * ti.sqrt(rr.dot(rr))
                 self.s.dS[i] = fS
                 self.s.de[i] = fe
+
+    def forces(self, count: int, dt: float):
+        """Accumulate νᵢ dSᵢ/dt and νᵢ deᵢ/dt for fluid particles (KIS25 §2.4; spec §2.5):
+        count pairs, solve each unordered pair once into a pair list, gather per particle."""
+        self._count_pairs(count)
+        total = int(self._scan_pairs(count))
+        if total > self.pair_capacity:
+            self.pair_capacity = int(1.3 * total) + 1024
+            self.pj = ti.field(ti.i32, shape=self.pair_capacity)
+            self.pc = ti.field(self.s.real, shape=self.pair_capacity)
+            self.pv = ti.field(self.s.real, shape=self.pair_capacity)
+        self.n_pairs = total
+        self._solve_pairs(count, dt, self.pj, self.pc, self.pv)
+        self.red_i[None] = -1
+        self._accumulate(count, self.pj, self.pc, self.pv)
+        if self.red_i[None] >= 0:
+            raise RuntimeError(f"pair list inconsistent at slot {self.red_i[None]} (neighbour reach too short)")
 
     # ---- forward Euler (KIS25 §5) ----------------------------------------------------------------
     @ti.kernel

@@ -119,12 +119,10 @@ class Grid:
             ti.atomic_max(self.hcell[self.cell_of[i]], h[i])
 
     @ti.kernel
-    def _dilate(self, src: ti.template(), dst: ti.template(), axis: ti.template(), k: ti.i32, ncells: ti.i32):
-        """dst[c] = max of src over cells c ± k along ``axis`` (one separable max-filter pass)."""
-        stride = 1
-        for d in ti.static(range(axis + 1, self.dim)):
-            stride *= self.ncell[None][d]
-        n_a = self.ncell[None][axis]
+    def _dilate(self, src: ti.template(), dst: ti.template(), stride: ti.i32, n_a: ti.i32, k: ti.i32,
+                ncells: ti.i32):
+        """dst[c] = max of src over cells c ± k along one axis (flat stride ``stride``, ``n_a``
+        cells along it): one pass of a separable max-filter."""
         for f in range(ncells):
             c_a = (f // stride) % n_a
             m = src[f]
@@ -144,7 +142,8 @@ class Grid:
         k = int(math.ceil(reach * h_max / self.cell_size))
         src, dst = self.hcell, self.hnear
         for axis in range(self.dim):
-            self._dilate(src, dst, axis, k, ncells)
+            stride = math.prod(self.shape[axis + 1:])
+            self._dilate(src, dst, stride, self.shape[axis], k, ncells)
             src, dst = dst, src
         if self.dim % 2 == 0:  # result must end in hnear
             self._copy(self.hcell, self.hnear, ncells)

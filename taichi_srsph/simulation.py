@@ -55,6 +55,13 @@ class Simulation:
         self.grid = Grid(setup.dim, self.state.capacity)
         self.hydro = Hydro(self.state, self.grid, numerics, gamma_ad, riemann.get(numerics.riemann))
         self.boundaries = list(setup.boundaries)
+        bits = 0
+        for b in self.boundaries:
+            if b.guard:
+                b.bit0 = bits
+                bits += b.nimg
+        if bits > 31:
+            raise ValueError(f"{bits} wall images exceed the 31 energy-guard bits")
         self.time, self.step_count, self.dt = 0.0, 0, 0.0
         self._load(setup)
 
@@ -118,6 +125,7 @@ class Simulation:
         s.n_total = s.n_real
         if self.boundaries:
             g.dilate_h(s.h, reach, h_max)
+            s.fill_int(s.imask, 0, s.n_real)
             for b in self.boundaries:
                 b.make_ghosts(self)
             if s.n_total > s.n_real:
@@ -125,6 +133,10 @@ class Simulation:
                 g.build(s.x, s.n_total, max(1.5 * h_min, h_max / 8.0))
         g.dilate_h(s.h, reach, h_max)
         return h_max
+
+    def _redilate(self):
+        reach = max(CUTOFF["density"] * self.numerics.c_smooth, CUTOFF["force"])
+        self.grid.dilate_h(self.state.h, reach, self.hydro.h_range(self.state.n_total)[1])
 
     def _refresh_ghosts(self):
         for b in self.boundaries:
@@ -145,6 +157,7 @@ class Simulation:
         self._bin()
         hy.smoothing_length(s.n_total)
         self._refresh_ghosts()
+        self._redilate()  # h changed: the widest kernel per cell must follow
         hy.density(s.n_total)
         self._check(hy.primitives(s.n_total))
         self._refresh_ghosts()

@@ -29,7 +29,7 @@ CARRIED = {
 #: per-step work fields
 WORK = {
     "Vstar": "scalar", "dS": "vel", "de": "scalar", "grad_n": "pos", "grad_p": "pos",
-    "grad_V": "pos", "grad_v": "velgrad", "src": "int", "tr": "int",
+    "grad_V": "pos", "grad_v": "velgrad", "src": "int", "tr": "int", "gtr": "int", "imask": "int",
 }
 
 
@@ -80,6 +80,11 @@ class ParticleState:
         """out[i] = vec[i][k] for the first ``count`` slots (e.g. v_x for rendering)."""
         for i in range(count):
             out[i] = vec[i][k]
+
+    @ti.kernel
+    def fill_int(self, f: ti.template(), value: ti.i32, count: ti.i32):
+        for i in range(count):
+            f[i] = value
 
     # ---- host transfer ----------------------------------------------------------------------
     def load(self, arrays: dict):

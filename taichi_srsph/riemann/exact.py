@@ -66,7 +66,14 @@ MAX_NEWTON_STEP = 16.0  # in ln p
 LNP_MAX_F64, LNP_MAX_F32 = 600.0, 57.0  # ln p* ceiling, keeps the shock formulas finite
 _FAR = 1e30  # |x| beyond this stands for ±∞ (x = −_FAR evaluates the vacuum front)
 
-_GL = {q: tuple(map(tuple, np.polynomial.legendre.leggauss(q))) for q in (GAUSS_NODES_F64, GAUSS_NODES_F32)}
+# Narrow rarefactions (the common case between SPH neighbours) need far fewer nodes: the
+# integrand is analytic with a radius ~¼ in φ, so q-node Gauss-Legendre over a width w errs by
+# ~w^{2q+1} 4^{2q} (q!)⁴ / ((2q+1)((2q)!)²): (width limit, nodes) tiers keep that below 1e-14
+# in f64 (3 nodes to Δφ = 0.01, 5 to 0.05) and below f32 round-off (2 nodes to 0.02).
+NARROW_TIERS_F64 = ((0.01, 3), (0.05, 5))
+NARROW_TIERS_F32 = ((0.02, 2),)
+
+_GL = {q: tuple(map(tuple, np.polynomial.legendre.leggauss(q))) for q in (2, 3, 5, GAUSS_NODES_F64, GAUSS_NODES_F32)}
 
 # indices of the side vector built by _side()
 _N, _P, _LNP, _E, _PHI, _U, _ALPHA = range(7)
@@ -163,8 +170,36 @@ def _integrand(phi, alpha_a, cosh_a, gamma_ad):
 
 
 @ti.func
+def _gauss(a, w, alpha_a, cosh_a, gamma_ad, q: ti.template()):
+    """q-node Gauss-Legendre ∫ F dφ over [a, a + w]."""
+    total = 0.0
+    for k in ti.static(range(q)):
+        node = a + 0.5 * w * (ti.static(_GL[q][0][k]) + 1.0)
+        total += ti.static(_GL[q][1][k]) * _integrand(node, alpha_a, cosh_a, gamma_ad)
+    return 0.5 * w * total
+
+
+def _tiers():
+    return NARROW_TIERS_F64 if _is_f64() else NARROW_TIERS_F32
+
+
+@ti.func
 def _rarefaction_integral(phi_a, dphi, alpha_a, cosh_a, gamma_ad):
-    """∫ F dφ over [φ_a − Δφ, φ_a] by composite Gauss-Legendre (panels ≤ PANEL_WIDTH, ≤ MAX_PANELS)."""
+    """∫ F dφ over [φ_a − Δφ, φ_a]: few-node Gauss-Legendre for narrow waves (NARROW_TIERS),
+    else composite Gauss-Legendre (panels ≤ PANEL_WIDTH, ≤ MAX_PANELS)."""
+    result = 0.0
+    done = False
+    for t in ti.static(range(len(_tiers()))):
+        if not done and dphi <= ti.static(_tiers()[t][0]):
+            result = _gauss(phi_a - dphi, dphi, alpha_a, cosh_a, gamma_ad, ti.static(_tiers()[t][1]))
+            done = True
+    if not done:
+        result = _composite(phi_a, dphi, alpha_a, cosh_a, gamma_ad)
+    return result
+
+
+@ti.func
+def _composite(phi_a, dphi, alpha_a, cosh_a, gamma_ad):
     m = ti.min(ti.max(ti.cast(ti.ceil(dphi / PANEL_WIDTH), ti.i32), 1), MAX_PANELS)
     h = dphi / m
     total = 0.0
