@@ -194,7 +194,7 @@ def _scene(name, description, H0, gamma_ad, t_end):
                  build=build, diagnostics=diagnose, reference="method spec §7–§8", validate=_validate,
                  sample=sample, report=report,
                  movie={"field": "lorentz", "log": True, "vmin": 1.0, "vmax": max(H0 * 1.3, vmax),
-                        "cmap": "inferno"})
+                        "cmap": "plasma"})
 
 
 def report(out, p, diag):

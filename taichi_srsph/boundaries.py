@@ -38,7 +38,8 @@ class ImageBoundary:
     Image k applies to x when, for each slab (q, m): 0 ≤ (x−q)·m < r, and for the extent
     (q, u, L): 0 ≤ (x−q)·u ≤ L.  Unused slabs/extents have m = 0 / L = INF."""
 
-    conservative = False
+    conserves_energy = False  # does Σνe stay exact with this boundary?
+    conserves_momentum = False
     #: wall images get an "energy guard" bit (see :meth:`Hydro.is_pair` / _solve_pairs): a pair
     #: (i, image of j) exchanges energy only if its mirror partner (j, image of i) exists
     guard = False
@@ -201,7 +202,8 @@ class ImageBoundary:
 class Periodic(ImageBoundary):
     """Periodic along the given axes of the box ((lo, hi) per axis)."""
 
-    conservative = True
+    conserves_energy = True
+    conserves_momentum = True
 
     def __init__(self, dim: int, box, axes):
         self.box, self.axes = box, tuple(axes)
@@ -246,6 +248,7 @@ class Periodic(ImageBoundary):
 
 class Walls(ImageBoundary):
     guard = True
+    conserves_energy = True  # static walls do no work (energy guard); they do exert forces
 
     """Reflecting walls: ``segments`` is a list of (p0, p1, normal_into_fluid[, depth]) — depth is
     the wall's thickness behind the segment, beyond which no ghost is placed (so images of gas on

@@ -332,6 +332,13 @@ def _colorbar_strip(height: int, vmin: float, vmax: float, cmap: str, log: bool,
     fontsize = max(7.0, height / 70.0)
     cb = ColorbarBase(ax, cmap=cmap, norm=norm, orientation="vertical")
     cb.outline.set_edgecolor(fg)
+    if log and vmax / vmin < 100:  # a narrow log range gets plain, readable ticks
+        from matplotlib.ticker import FixedLocator, FuncFormatter, NullLocator
+
+        ticks = np.unique(np.round(np.geomspace(vmin, vmax, 6), 2))
+        ax.yaxis.set_major_locator(FixedLocator(ticks))
+        ax.yaxis.set_minor_locator(NullLocator())
+        ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
     ax.tick_params(colors=fg, labelsize=fontsize)
     if label:
         cb.set_label(label, color=fg, fontsize=fontsize)

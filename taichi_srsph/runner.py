@@ -322,8 +322,9 @@ def execute(plan: Plan) -> Result:
     from .diagnostics import drift
 
     e_drift, m_drift = drift(totals0, totals1)
-    conserving = not any(np.asarray(setup.kind) != FLUID) and all(getattr(b, "conservative", False)
-                                                                   for b in setup.boundaries)
+    no_buffers = not any(np.asarray(setup.kind) != FLUID)
+    energy_ok = no_buffers and all(b.conserves_energy for b in setup.boundaries)
+    momentum_ok = no_buffers and all(b.conserves_momentum for b in setup.boundaries)
     diag = {}
     if scene.diagnostics is not None and status in ("completed", "stopped"):
         if scene.sample is not None:
@@ -336,8 +337,8 @@ def execute(plan: Plan) -> Result:
         "steps": sim.step_count, "time": sim.time, "t_end": t_end, "wall_seconds": wall,
         "step_seconds": step_wall,
         "particle_steps_per_second": n_fluid * sim.step_count / step_wall if step_wall > 0 else None,
-        "energy_drift": e_drift if conserving else None,
-        "momentum_drift": m_drift if conserving else None,
+        "energy_drift": e_drift if energy_ok else None,
+        "momentum_drift": m_drift if momentum_ok else None,
         "energy_drift_with_boundaries": e_drift, "momentum_drift_with_boundaries": m_drift,
         "totals_initial": totals0, "totals_final": totals1,
         "status": status, "message": message, "render_seconds": outputs.render_seconds,

@@ -47,7 +47,8 @@ class ParticleState:
         shapes = {"scalar": (), "pos": (dim,), "vel": (vdim,), "velgrad": (vdim, dim), "int": ()}
         for name, kind in {**CARRIED, **WORK}.items():
             setattr(self, name, self._make(kind))
-        self._tmp = {kind: self._make(kind) for kind in set(CARRIED.values())}
+        self._tmp = {name: self._make(kind) for name, kind in CARRIED.items()}  # reorder buffers
+        self._pairs = [(getattr(self, name), self._tmp[name]) for name in CARRIED]
         self._shapes = shapes
 
     def _make(self, kind):
@@ -64,16 +65,17 @@ class ParticleState:
 
     # ---- reordering -------------------------------------------------------------------------
     @ti.kernel
-    def _gather(self, f: ti.template(), tmp: ti.template(), order: ti.template(), count: ti.i32):
+    def _gather_all(self, order: ti.template(), count: ti.i32):
         for k in range(count):
-            tmp[k] = f[order[k]]
+            for f, t in ti.static(self._pairs):
+                t[k] = f[order[k]]
         for k in range(count):
-            f[k] = tmp[k]
+            for f, t in ti.static(self._pairs):
+                f[k] = t[k]
 
     def permute(self, order, count: int):
         """Reorder the first ``count`` particles: new slot k holds old particle ``order[k]``."""
-        for name, kind in CARRIED.items():
-            self._gather(getattr(self, name), self._tmp[kind], order, count)
+        self._gather_all(order, count)
 
     @ti.kernel
     def copy_component(self, vec: ti.template(), out: ti.template(), k: ti.i32, count: ti.i32):

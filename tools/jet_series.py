@@ -1,0 +1,55 @@
+"""Resolution series of the jet scenes: ejecta Lorentz factors, opening state, axis Bernoulli.
+
+    python tools/jet_series.py [--scenes jet2d,jet2d_hot] [--particles 20000,50000,100000]
+                               [--t-end 1.0] [--out docs/results/jet_series.json]
+
+One row per (scene, particles) with the fastest-10⁻¹/10⁻²/10⁻³ and max γ of the outflow at
+t_end, the steady-phase flux-weighted state at the opening, the axis Bernoulli ratio, energy
+drift and cost; rows already in the output file are kept (the study resumes).
+"""
+import argparse
+import json
+import os
+import sys
+import time
+
+from taichi_srsph import runner
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--scenes", default="jet2d,jet2d_hot")
+    ap.add_argument("--particles", default="20000,50000,100000")
+    ap.add_argument("--t-end", type=float, default=None)
+    ap.add_argument("--precision", default="f64")
+    ap.add_argument("--out", default="docs/results/jet_series.json")
+    args = ap.parse_args()
+    rows = {}
+    if os.path.exists(args.out):
+        with open(args.out) as fh:
+            rows = {r["key"]: r for r in json.load(fh)}
+    for scene in args.scenes.split(","):
+        for n in map(int, args.particles.split(",")):
+            key = f"{scene} particles={n} t_end={args.t_end} {args.precision}"
+            if key in rows:
+                continue
+            over = {"particles": n, "precision": args.precision}
+            if args.t_end:
+                over["t_end"] = args.t_end
+            t0 = time.time()
+            s = runner.run_scene(scene, over, quiet=True).summary
+            d = s["diagnostics"]
+            rows[key] = {"key": key, "scene": scene, "particles": n, "status": s["status"], "steps": s["steps"],
+                         "wall_seconds": s["wall_seconds"], "particle_steps_per_second": s["particle_steps_per_second"],
+                         "energy_drift": s["energy_drift"], "final": d.get("final"), "exact": d.get("exact"),
+                         "steady_opening": d.get("steady_opening"), "axis_far": d.get("axis_far"),
+                         "axis_profile": d.get("axis_profile"), "series": d.get("series")}
+            print(f"{key}: {s['status']} in {time.time() - t0:.0f} s", file=sys.stderr, flush=True)
+            os.makedirs(os.path.dirname(args.out) or ".", exist_ok=True)
+            with open(args.out + ".tmp", "w") as fh:
+                json.dump(list(rows.values()), fh)
+            os.replace(args.out + ".tmp", args.out)
+
+
+if __name__ == "__main__":
+    main()
