@@ -111,11 +111,13 @@ def build(p) -> Setup:
                  box=((-L, T + p["view"]), (-0.5 * W, 0.5 * W)))
 
 
-def _opening(a, p):
-    """Flux-weighted averages over particles crossing the opening plane x = wall."""
+def _opening(a, p, plane=None):
+    """Flux-weighted averages over particles crossing the plane x = ``plane`` (default: the
+    outer end of the nozzle, x = wall; x = 0 is its inner end) within the aperture."""
     x, y = a["x"][:, 0], a["x"][:, 1]
     h = a["h"]
-    sel = (np.abs(x - p["wall"]) < h) & (np.abs(y) < 0.5 * p["aperture"])
+    plane = p["wall"] if plane is None else plane
+    sel = (np.abs(x - plane) < h) & (np.abs(y) < 0.5 * p["aperture"])
     vx = a["vel"][sel, 0]
     w = a["nu"][sel] * np.maximum(vx, 0.0) / h[sel]
     if w.sum() <= 0:
@@ -159,7 +161,8 @@ def _ejecta(a, p):
 
 def sample(sim, p, a):
     """One time-series row (called at every movie frame / diagnostics sample)."""
-    return {"t": sim.time, "opening": _opening(a, p), "ejecta": _ejecta(a, p)}
+    return {"t": sim.time, "opening": _opening(a, p), "opening_inner": _opening(a, p, 0.0),
+            "ejecta": _ejecta(a, p)}
 
 
 def diagnose(sim, p, a, series=None):
@@ -171,14 +174,16 @@ def diagnose(sim, p, a, series=None):
         "axis_profile": _axis_profile(a, p),
     }
     if series:
-        late = [r for r in series if r["t"] >= 0.5 * sim.time and r["opening"]]
-        if late:
-            out["steady_opening"] = {k: float(np.mean([r["opening"][k] for r in late]))
-                                     for k in ("mach", "lorentz", "n_ratio", "p_ratio")}
-            out["steady_opening"]["window"] = [late[0]["t"], late[-1]["t"]]
-            out["steady_opening"]["samples"] = len(late)
-            out["steady_opening"]["lorentz_relerr"] = abs(out["steady_opening"]["lorentz"] / throat["lorentz"] - 1)
-            out["steady_opening"]["mach_relerr"] = abs(out["steady_opening"]["mach"] - 1.0)
+        # steady phase: the second half of the run (the outflow is quasi-steady after a few
+        # aperture sound-crossing times, ≈ 0.1–0.3)
+        for name in ("opening", "opening_inner"):
+            late = [r for r in series if r["t"] >= 0.5 * sim.time and r.get(name)]
+            if late:
+                st = {k: float(np.mean([r[name][k] for r in late])) for k in ("mach", "lorentz", "n_ratio", "p_ratio")}
+                st.update({"window": [late[0]["t"], late[-1]["t"]], "samples": len(late),
+                           "lorentz_relerr": abs(st["lorentz"] / throat["lorentz"] - 1),
+                           "mach_relerr": abs(st["mach"] - 1.0)})
+                out["steady_" + name] = st
         out["series"] = series
     prof = out["axis_profile"]
     if prof:

@@ -21,9 +21,6 @@ from taichi_srsph.scene import Scene
 from taichi_srsph.simulation import Setup
 from taichi_srsph.state import FLUID, FROZEN
 
-V_MAX = 1.0 - 1e-15
-
-
 def _params(**defaults):
     """The riemann1d parameter table with preset defaults."""
     d = dict(n_l=1.0, p_l=1.0, vx_l=0.0, vt_l=0.0, n_r=0.125, p_r=0.1, vx_r=0.0, vt_r=0.0,
@@ -33,12 +30,16 @@ def _params(**defaults):
     return {
         "n_l": Param(d["n_l"], float, "left rest-frame density", lo=0.0, open_lo=True),
         "p_l": Param(d["p_l"], float, "left pressure", lo=0.0, open_lo=True),
-        "vx_l": Param(d["vx_l"], float, "left normal velocity", lo=-V_MAX, hi=V_MAX),
-        "vt_l": Param(d["vt_l"], float, "left tangential velocity", lo=-V_MAX, hi=V_MAX),
+        "vx_l": Param(d["vx_l"], float, "left normal velocity", lo=-1.0, hi=1.0,
+                          open_lo=True, open_hi=True),
+        "vt_l": Param(d["vt_l"], float, "left tangential velocity", lo=-1.0,
+                          hi=1.0, open_lo=True, open_hi=True),
         "n_r": Param(d["n_r"], float, "right rest-frame density", lo=0.0, open_lo=True),
         "p_r": Param(d["p_r"], float, "right pressure", lo=0.0, open_lo=True),
-        "vx_r": Param(d["vx_r"], float, "right normal velocity", lo=-V_MAX, hi=V_MAX),
-        "vt_r": Param(d["vt_r"], float, "right tangential velocity", lo=-V_MAX, hi=V_MAX),
+        "vx_r": Param(d["vx_r"], float, "right normal velocity", lo=-1.0, hi=1.0,
+                          open_lo=True, open_hi=True),
+        "vt_r": Param(d["vt_r"], float, "right tangential velocity", lo=-1.0,
+                          hi=1.0, open_lo=True, open_hi=True),
         "gamma_ad": Param(d["gamma_ad"], float, "adiabatic index Γ", lo=1.0, hi=2.0, open_lo=True),
         "n_left": Param(d["n_left"], int, "particles left of x0", lo=8, hi=10**8),
         "n_right": Param(d["n_right"], int, "particles right of x0 (derived when equal_nu)", lo=8, hi=10**8),

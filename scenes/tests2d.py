@@ -32,7 +32,8 @@ SOD_PARAMS = {k: v for k, v in riemann1d._params().items()
 SOD_PARAMS.update({
     "particles": Param(12000, int, "fluid particles (paper: 61554)", lo=200, hi=10**8),
     "ly": Param(0.1, float, "periodic length in y", lo=0.0, open_lo=True),
-    "buffer_layers": Param(8, int, "frozen lattice columns beyond each x end (in spacings)", lo=6, hi=100),
+    "buffer_layers": Param(12, int, "frozen lattice columns beyond each x end (in spacings; the outer"
+                           " ~4 have edge-starved kernel sums, the fluid reaches 4.2 in)", lo=10, hi=100),
 })
 
 

@@ -1,0 +1,149 @@
+"""2D SRGSPH: quiet triangular lattice, mirror-wall box, the jet reservoir's walls, 2D Sod, and the
+KH linear theory.  Small particle counts and few steps (each Simulation costs ~2–4 s of kernel
+set-up on a loaded 2-core CPU)."""
+import importlib
+import math
+
+import numpy as np
+import pytest
+
+from taichi_srsph import lattice, runner
+from taichi_srsph.boundaries import Periodic, Walls
+from taichi_srsph.config import Numerics
+from taichi_srsph.scene import get as get_scene
+from taichi_srsph.simulation import Setup, Simulation
+from taichi_srsph.state import FLUID
+
+GAMMA = 5.0 / 3.0
+
+
+def _uniform(points, dxx, dyy, n=1.0, p=1.0):
+    m = len(points)
+    return dict(dim=2, vdim=2, x=points, vel=np.zeros((m, 2)), p=np.full(m, p),
+                nu=np.full(m, n * dxx * dyy), kind=np.full(m, FLUID, np.int32), h0=np.full(m, dxx))
+
+
+def test_periodic_triangular_lattice_is_quiet(ti_f64):
+    box = ((0.0, 1.0), (0.0, 1.0))
+    pts, dxx, dyy = lattice.triangular_box(0.0, 1.0, 0.0, 1.0, 1.0 / 20, periodic_y=True)
+    assert len(pts) == 20 * 24  # 23 rows rounded up to an even 24, so the shifted rows tile the period
+    setup = Setup(**_uniform(pts, dxx, dyy), boundaries=[Periodic(2, box, axes=(0, 1))], box=box)
+    sim = Simulation(setup, Numerics(), GAMMA)
+    t0 = sim.totals()
+    for _ in range(10):
+        sim.step()
+    a = sim.state.to_numpy(["vel", "p"])
+    # every particle sees the same (periodic) neighbourhood: forces cancel by symmetry, leaving
+    # the round-off of the lattice differences and image shifts (~1e-16 per pair term)
+    assert np.max(np.abs(a["vel"])) <= 1e-12
+    assert np.max(np.abs(a["p"] - 1.0)) <= 1e-12
+    t1 = sim.totals()
+    # periodic images are exact translations: Σνe conserved to round-off
+    assert abs(t1["energy"] / t0["energy"] - 1.0) <= 1e-12
+
+
+def _closed_box(dx=1.0 / 24):
+    """Unit box with mirror walls on all four sides and the four concave corners; a Gaussian
+    pressure bump off-centre (so that it reaches the walls and corners unevenly)."""
+    pts, dxx, dyy = lattice.triangular_box(0.0, 1.0, 0.0, 1.0, dx)
+    base = _uniform(pts, dxx, dyy)
+    r2 = np.sum((pts - [0.4, 0.45]) ** 2, axis=1)
+    base["p"] = 0.2 + 2.0 * np.exp(-r2 / 0.1 ** 2)
+    segs = [((0, 0), (1, 0), (0, 1)), ((1, 0), (1, 1), (-1, 0)),
+            ((1, 1), (0, 1), (0, -1)), ((0, 1), (0, 0), (1, 0))]
+    corners = [((0, 0), (1, 0), (0, 1)), ((1, 0), (-1, 0), (0, 1)),
+               ((1, 1), (-1, 0), (0, -1)), ((0, 1), (1, 0), (0, -1))]
+    return Setup(**base, boundaries=[Walls(2, segs, corners)], box=((0.0, 1.0), (0.0, 1.0)))
+
+
+def test_closed_mirror_box_conserves_energy(ti_f64):
+    sim = Simulation(_closed_box(), Numerics(), GAMMA)
+    t0 = sim.totals()
+    outside = 0
+    for _ in range(40):
+        sim.step()
+        x = sim.state.to_numpy(["x"])["x"]
+        outside = max(outside, int(np.sum((x < 0.0) | (x > 1.0))))
+    a = sim.state.to_numpy(["vel", "x"])
+    t1 = sim.totals()
+    # the blast reached the walls and corners (measured max |v| = 0.18 at t = 0.70, 672 particles)
+    assert np.max(np.linalg.norm(a["vel"], axis=1)) > 0.1
+    # mirror images make every wall pair a reflecting Riemann problem (v* = 0 at the wall), and
+    # the energy guard cancels what a missing mirror partner would do: static walls do no work
+    assert abs(t1["energy"] / t0["energy"] - 1.0) <= 1e-12
+    assert outside == 0
+
+
+def _forbidden(x, p, tol):
+    """Particles inside the wall material of scenes/jet2d.py geometry(): behind the back wall,
+    above/below the reservoir, inside the wall either side of the nozzle channel."""
+    L, W, a, T = p["length"], p["width"], p["aperture"], p["wall"]
+    X, Y = x[:, 0], np.abs(x[:, 1])
+    behind = X < -L - tol
+    reservoir_side = (X < 0.0) & (Y > 0.5 * W + tol)
+    in_wall = (X > tol) & (X < T - tol) & (Y > 0.5 * a + tol)
+    return behind | reservoir_side | in_wall
+
+
+def test_jet_walls_hold_and_do_no_work(ti_f64):
+    scene = get_scene("jet2d")
+    p = scene.resolve({"particles": 2000})
+    setup = scene.build(p)
+    sim = Simulation(setup, Numerics(), scene.gamma_ad(p))
+    t0 = sim.totals()
+    worst = 0
+    for _ in range(40):
+        sim.step()
+        x = sim.state.to_numpy(["x"])["x"]
+        # 1e-12: the specular correction puts a particle back exactly on the fluid side,
+        # up to the round-off of x − 2d·n
+        worst = max(worst, int(_forbidden(x, p, 1e-12).sum()))
+    t1 = sim.totals()
+    a = sim.state.to_numpy(["x", "lorentz"])
+    assert worst == 0
+    # gas has left through the opening (measured: 25 particles beyond x = wall at t = 0.59)
+    assert np.sum(a["x"][:, 0] > p["wall"]) > 5
+    # static walls do no work: Σνe conserved to round-off (momentum is not: walls push)
+    assert abs(t1["energy"] / t0["energy"] - 1.0) <= 1e-12
+
+
+def test_sod2d_plateau():
+    """1500 particles to t = 0.2 (80 steps).  At t = 0.1 the left plateau is only ~5 lattice
+    columns wide and still inside the start-up transient (measured p −13 %); at t = 0.2 it holds
+    ~150 particles (12 frozen buffer layers, the default)."""
+    r = runner.run_scene("sod2d", {"particles": 1500, "t_end": 0.2, "frames": 2, "buffer_layers": 12})
+    s = r.summary
+    assert s["status"] == "completed"
+    d = s["diagnostics"]["plateaus"]
+    for side in ("left", "right"):
+        assert d[side]["particles"] >= 30
+        # measured p 4.0 % / 4.6 %, v 1.1 % / 1.7 % (153 | 36 particles in the windows);
+        # 7 % bounds that resolution error (t = 0.35: 0.55 % / 1.0 %)
+        assert d[side]["p_relerr"] <= 0.07, (side, d[side])
+        assert d[side]["vx_relerr"] <= 0.03, (side, d[side])
+    # periodic images conserve exactly; the frozen buffers do work only where the Gaussian tails
+    # of the waves reach them, at round-off amplitude (measured 3.6e-13; with the default 8
+    # layers: 1.4e-9, see below)
+    assert s["energy_drift_with_boundaries"] <= 1e-11
+
+
+def test_sod2d_default_buffer_is_quiet(ti_f64):
+    scene = get_scene("sod2d")
+    p = scene.resolve({"particles": 500, "n_r": 1.0, "p_r": 1.0})  # uniform gas at rest
+    sim = Simulation(scene.build(p), Numerics(), scene.gamma_ad(p))
+    for _ in range(3):
+        sim.step()
+    a = sim.state.to_numpy(["vel", "kind"])
+    # a uniform state on a uniform lattice: only round-off may move it (as with 12 layers)
+    assert np.max(np.abs(a["vel"][a["kind"] == FLUID])) <= 1e-12
+
+
+def test_khi_growth_theory():
+    scene = get_scene("khi2d")
+    tests2d = importlib.import_module(scene.build.__module__)  # taichi_srsph.scenes.tests2d
+    for shear, tau in ((0.3, 0.360), (0.6, 0.189)):
+        p = scene.resolve({"shear": shear})
+        # method spec §6: τ = 0.360 (relative velocity 0.3) and 0.189 (0.6), quoted to 3 digits
+        assert round(tests2d.khi_growth_theory(p), 3) == tau
+    # layers at ±0.95: beyond the critical shear the vortex sheet has no growing mode
+    assert math.isinf(tests2d.khi_growth_theory(scene.resolve({"shear": 1.9})))

@@ -1,0 +1,219 @@
+"""The command line (design.md §2): scene list, refusal of bad input, and the outputs of a run.
+
+Every call is a subprocess of ``python -m taichi_srsph`` with the repository on PYTHONPATH, as a
+user would run it from a checkout."""
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+SCENES = ("sod", "blast", "strong_blast", "ultra_shock", "tangential", "vacuum1d", "riemann1d", "jet2d",
+          "jet2d_hot", "sod2d", "khi2d")
+
+
+def cli(*args, timeout=300):
+    env = {**os.environ, "TI_SKIP_VERSION_CHECK": "ON",
+           "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep)}
+    return subprocess.run([sys.executable, "-m", "taichi_srsph", *map(str, args)], capture_output=True,
+                          text=True, env=env, cwd=ROOT, timeout=timeout)
+
+
+def test_list_names_every_scene_with_a_description():
+    r = cli("list")
+    assert r.returncode == 0, r.stderr
+    rows = {line.split()[0]: line.split(None, 1)[1] for line in r.stdout.splitlines() if line.strip()}
+    for name in SCENES:
+        assert name in rows, name
+        assert len(rows[name].strip()) > 10, (name, rows[name])  # a real one-line description
+
+
+def test_params_lists_scene_and_numerics_keys():
+    r = cli("params", "sod")
+    assert r.returncode == 0, r.stderr
+    for key in ("n_left", "t_end", "frames", "cfl", "riemann", "interp", "recon", "precision"):
+        assert f"  {key} = " in r.stdout, key
+
+
+# (arguments, substrings the one-line message must contain: the key or problem, allowed values)
+BAD = [
+    (["scene", "nosuch"], ["nosuch", "sod"]),
+    (["scene", "sod", "--set", "foo=1"], ["foo", "cfl"]),
+    (["scene", "sod", "--set", "cfl=abc"], ["cfl", "number"]),
+    (["scene", "sod", "--set", "cfl=2"], ["cfl", "<= 1"]),
+    (["scene", "sod", "--set", "gamma_ad=3"], ["gamma_ad", "<= 2"]),
+    (["scene", "sod", "--set", "vx_l=1.5"], ["vx_l"]),
+    (["scene", "sod", "--set", "n_left=1.5"], ["n_left", "integer"]),
+    (["scene", "sod", "--set", "frames=1"], ["frames", ">= 2"]),
+    (["scene", "sod", "--set", "halfstep=maybe"], ["halfstep", "true or false"]),
+    (["scene", "sod", "--set", "interp=quadratic"], ["interp", "linear, cubic, mean"]),
+    (["scene", "sod", "--set", "riemann=foo"], ["riemann", "exact"]),
+    (["scene", "sod", "--set", "cfl"], ["--set", "key=value", "cfl"]),
+    (["scene", "sod", "--set", "=3"], ["--set", "key=value"]),
+    (["scene", "sod", "--set", "vx_l=0.8", "--set", "vt_l=0.8"], ["vx_l", "vt_l"]),  # a bad combination
+    (["scene", "sod", "--set", "x0=0.7"], ["x0"]),
+    (["scene", "jet2d", "--set", "aperture=2"], ["aperture", "width"]),
+    (["scene", "sod", "--t-end", "-1"], ["t_end"]),
+    (["scene", "sod", "--precision", "f16"], ["precision", "f32"]),
+]
+
+
+@pytest.mark.parametrize("args,words", BAD, ids=[" ".join(a[1:]) for a, _ in BAD])
+def test_bad_input_is_refused_before_anything_is_written(tmp_path, args, words):
+    out = tmp_path / "run"
+    r = cli(*args, "--out", out)
+    assert r.returncode == 2, (r.returncode, r.stderr)
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1, r.stderr  # one line, no traceback
+    for w in words:
+        assert w in lines[0], (w, lines[0])
+    assert not out.exists()  # nothing written, not even the directory
+    assert r.stdout == ""
+
+
+def test_unavailable_gpu_arch_is_refused(tmp_path):
+    from taichi_srsph import backend
+
+    if backend.probe("vulkan"):
+        pytest.skip("this machine has Vulkan")
+    out = tmp_path / "run"
+    r = cli("scene", "sod", "--arch", "vulkan", "--out", out)
+    assert r.returncode == 2, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1, r.stderr
+    assert "vulkan" in lines[0] and "not available" in lines[0], lines[0]
+    assert not out.exists()
+
+
+# ---- a small 1D run ---------------------------------------------------------------------------
+SNAP_DATASETS = {  # name -> columns (None: one value per particle)
+    "Coordinates": 3, "Velocities": 3, "ParticleIDs": None, "BaryonNumbers": None, "SmoothingLengths": None,
+    "LabDensities": None, "Densities": None, "Pressures": None, "InternalEnergies": None,
+    "LorentzFactors": None, "CanonicalMomenta": 3, "CanonicalEnergies": None,
+}
+SUMMARY_KEYS = ("scene", "parameters", "arch", "precision", "particles", "steps", "time", "wall_seconds",
+                "particle_steps_per_second", "energy_drift", "momentum_drift", "status", "diagnostics")
+
+
+@pytest.fixture(scope="module")
+def sod_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("cli") / "sod"
+    r = cli("scene", "sod", "--set", "n_left=100", "--set", "frames=5", "--out", out)
+    assert r.returncode == 0, r.stderr
+    return out, r
+
+
+def test_run_writes_snapshots(sod_run):
+    out, _ = sod_run
+    snaps = sorted(out.glob("snapshot_*.h5"))
+    # the initial snapshot plus the scene's 5 (default snapshots=5), numbered from 0000
+    assert [p.name for p in snaps] == [f"snapshot_{k:04d}.h5" for k in range(6)]
+    assert not list(out.glob(".*tmp"))  # no temporary file left behind
+    times = []
+    for path in snaps:
+        with h5py.File(path, "r") as f:
+            h = f["Header"].attrs
+            for k in ("Time", "Step", "Dimension", "NumPart_Total", "BoxSize", "Scene", "Code",
+                      "CodeVersion"):
+                assert k in h, (path.name, k)
+            assert h["Dimension"] == 1 and h["Scene"] == "sod" and h["Code"] == "taichi_srsph"
+            assert np.asarray(h["BoxSize"]).shape == (3,)
+            assert np.allclose(h["BoxSize"], [1.0, 0.0, 0.0])  # [-0.5, 0.5]; unused axes zero
+            n = int(h["NumPart_Total"])
+            assert n == 100 + 12  # fluid only: 100 | round(12.5) (equal ν), frozen buffers excluded
+            par = f["Parameters"].attrs
+            assert float(par["cfl"]) == 0.3 and int(par["n_left"]) == 100 and par["riemann"] == "exact"
+            g = f["PartType0"]
+            for name, cols in SNAP_DATASETS.items():
+                assert name in g, (path.name, name)
+                assert g[name].shape == ((n, cols) if cols else (n,)), (name, g[name].shape)
+            assert np.all(g["Coordinates"][:, 1:] == 0) and np.all(g["Velocities"][:, 1:] == 0)
+            assert np.array_equal(np.sort(g["ParticleIDs"][()]), g["ParticleIDs"][()])
+            assert np.all(g["LorentzFactors"][()] >= 1.0)
+            times.append(float(h["Time"]))
+    # initial at t = 0, then every t_end/5, the last at t_end exactly
+    assert np.allclose(times, np.linspace(0.0, 0.35, 6), rtol=0, atol=1e-12)
+
+
+def test_run_writes_summary(sod_run):
+    out, _ = sod_run
+    s = json.loads((out / "summary.json").read_text())
+    for k in SUMMARY_KEYS:
+        assert k in s, k
+    assert s["scene"] == "sod" and s["status"] == "completed"
+    assert s["arch"] == "cpu" and s["precision"] == "f64"
+    assert s["particles"] == 112 and s["steps"] > 0 and abs(s["time"] - 0.35) <= 1e-12
+    assert s["parameters"]["n_left"] == 100 and s["parameters"]["cfl"] == 0.3
+    assert s["wall_seconds"] > 0 and s["particle_steps_per_second"] > 0
+    # frozen buffers do work once waves reach them: no conservation claim (design.md §2)
+    assert s["energy_drift"] is None and s["momentum_drift"] is None
+    d = s["diagnostics"]
+    assert set(d["l1"]) >= {"n", "p", "vx"} and set(d["plateaus"]) == {"left", "right"}
+    assert d["l1"]["p"] < 0.05  # at 100 | 13 particles (measured 0.011)
+
+
+def test_run_writes_profiles_and_movie(sod_run):
+    import imageio.v2 as imageio
+
+    out, _ = sod_run
+    assert (out / "profiles.png").stat().st_size > 10_000
+    with imageio.get_reader(out / "movie.mp4") as reader:
+        frames = [f for f in reader]
+    assert len(frames) == 5
+    assert frames[0].shape == (540, 960, 3)
+
+
+def test_no_movie_writes_no_movie(tmp_path):
+    out = tmp_path / "run"
+    r = cli("scene", "sod", "--set", "n_left=50", "--t-end", "0.05", "--no-movie", "--quiet", "--out", out)
+    assert r.returncode == 0, r.stderr
+    assert not (out / "movie.mp4").exists()
+    assert (out / "summary.json").exists() and (out / "profiles.png").exists()
+    assert json.loads((out / "summary.json").read_text())["time"] == pytest.approx(0.05, abs=1e-12)
+
+
+# ---- a small 2D run ---------------------------------------------------------------------------
+def test_jet2d_run(tmp_path):
+    import imageio.v2 as imageio
+
+    out = tmp_path / "jet"
+    r = cli("scene", "jet2d", "--set", "particles=1500", "--set", "t_end=0.05", "--set", "frames=3",
+            "--quiet", "--out", out)
+    assert r.returncode == 0, r.stderr
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "completed" and s["scene"] == "jet2d"
+    assert {"exact", "final"} <= set(s["diagnostics"])
+    # static walls do no work (measured 0.0); they push, so no momentum claim
+    assert s["energy_drift"] <= 1e-12 and s["momentum_drift"] is None
+    assert s["diagnostics"]["exact"]["throat"]["lorentz"] == pytest.approx(1.1528, abs=1e-4)  # spec §8.3
+    assert (out / "jet_diagnostics.png").stat().st_size > 10_000
+    with h5py.File(sorted(out.glob("snapshot_*.h5"))[-1], "r") as f:
+        assert f["Header"].attrs["Dimension"] == 2
+        assert np.all(f["PartType0/Coordinates"][:, 2] == 0)
+    with imageio.get_reader(out / "movie.mp4") as reader:
+        frames = [f for f in reader]
+    assert len(frames) == 3
+    from taichi_srsph import render
+
+    last = frames[-1][:, : 960 - render.bar_width(540)]  # the world view, colour bar excluded
+    # the particles are drawn: a colour-mapped field gives many distinct colours (H.264 noise is
+    # reduced by quantising to 4 bits per channel; measured 75)
+    colours = np.unique((last[::2, ::2] // 16).reshape(-1, 3), axis=0)
+    assert len(colours) >= 20, len(colours)
+    # gas at rest (γ = 1, the bottom of the colour map) is visibly not vacuum: the lit area is the
+    # reservoir's share of the view, 1.08/2.28 of the width (measured 0.43); beyond the opening
+    # (right quarter of the view) there is no gas yet at t = 0.05
+    lit = last.max(axis=2) > 40
+    assert 0.3 < lit.mean() < 0.6, lit.mean()
+    assert lit[:, -last.shape[1] // 4:].mean() < 0.01
+
+
+def test_velocity_bound_message_does_not_contradict_itself(tmp_path):
+    r = cli("scene", "sod", "--set", "vx_l=1", "--out", tmp_path / "run")
+    assert r.returncode == 2
+    assert "<= 1" not in r.stderr, r.stderr  # 1 itself is refused, so the message must say < 1
