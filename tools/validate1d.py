@@ -45,6 +45,7 @@ def main():
     ap.add_argument("--out", default="results/validate1d.json")
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--set", dest="sets", action="append", default=[], help="extra override for all")
+    ap.add_argument("--match", default="", help="only cases whose key contains this text")
     args = ap.parse_args()
     only = set(filter(None, args.only.split(",")))
     rows = {}
@@ -65,7 +66,7 @@ def main():
                 if k not in over and k in sc.params:
                     over[k] = max(50, sc.params[k].default // 4)
         k = key(scene, over)
-        if k in rows:
+        if k in rows or args.match not in k:
             continue
         t0 = time.time()
         res = runner.run_scene(scene, over, quiet=True)
