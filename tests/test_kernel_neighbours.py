@@ -89,3 +89,29 @@ def test_grid_order_is_deterministic_and_sorted_within_cells(ti_f64):
         seg = first[start[c]:start[c + 1]]
         assert np.all(np.diff(seg) > 0)
     assert sorted(first.tolist()) == list(range(m))
+
+
+def test_h_dilation_matches_brute_force(ti_f64):
+    """grid.hnear[c] = max h over particles in cells within ±k of c along every axis."""
+    rng = np.random.default_rng(3)
+    m = 800
+    pts = rng.random((m, 2)) * np.array([1.0, 0.6])
+    hs = rng.uniform(0.005, 0.03, m)
+    x = ti.Vector.field(2, ti.f64, shape=m)
+    h = ti.field(ti.f64, shape=m)
+    x.from_numpy(pts)
+    h.from_numpy(hs)
+    grid = Grid(2, m)
+    grid.build(x, m, cell_min=0.02)
+    grid.dilate_h(h, 3.0, hs.max())
+    k = int(math.ceil(3.0 * hs.max() / grid.cell_size))
+    nx, ny = grid.shape
+    cell = grid.cell_of.to_numpy()[:m]
+    cmax = np.zeros(nx * ny)
+    np.maximum.at(cmax, cell, hs)
+    cmax = cmax.reshape(nx, ny)
+    want = np.zeros_like(cmax)
+    for i in range(nx):
+        for j in range(ny):
+            want[i, j] = cmax[max(i - k, 0):i + k + 1, max(j - k, 0):j + k + 1].max()
+    np.testing.assert_array_equal(grid.hnear.to_numpy()[: nx * ny].reshape(nx, ny), want)
