@@ -10,7 +10,7 @@ line on stderr and exit status 2, before anything is written.
 from __future__ import annotations
 
 import argparse
-import json
+import signal
 import sys
 from pathlib import Path
 
@@ -76,6 +76,9 @@ def _scene(args):
         backend.resolve_arch(plan.numerics.arch)
     except backend.BackendUnavailable as err:
         raise ConfigError(str(err)) from None
+    # SIGTERM ends a run like Ctrl-C: the movie is closed, a final snapshot and summary.json
+    # (status "interrupted") are written
+    signal.signal(signal.SIGTERM, _terminate)
     result = runner.execute(plan)
     s = result.summary
     if not args.quiet:
@@ -86,6 +89,10 @@ def _scene(args):
         print(f"error: {s['message']}", file=sys.stderr)
         return 1
     return 130 if s["status"] == "interrupted" else 0
+
+
+def _terminate(signum, frame):
+    raise KeyboardInterrupt
 
 
 def main(argv=None) -> int:

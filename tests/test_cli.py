@@ -217,3 +217,31 @@ def test_velocity_bound_message_does_not_contradict_itself(tmp_path):
     r = cli("scene", "sod", "--set", "vx_l=1", "--out", tmp_path / "run")
     assert r.returncode == 2
     assert "<= 1" not in r.stderr, r.stderr  # 1 itself is refused, so the message must say < 1
+
+
+def test_sigterm_finishes_outputs(tmp_path):
+    """SIGTERM mid-run: exit 130, a playable movie, a final snapshot and summary 'interrupted'."""
+    import signal
+    import time
+
+    out = tmp_path / "run"
+    env = {**os.environ, "TI_SKIP_VERSION_CHECK": "ON",
+           "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep)}
+    proc = subprocess.Popen([sys.executable, "-m", "taichi_srsph", "scene", "sod", "--set", "n_left=300",
+                             "--set", "frames=400", "--out", str(out), "--quiet"], cwd=ROOT, env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    deadline = time.time() + 120
+    while not (out / "snapshot_0001.h5").exists() and time.time() < deadline:  # t = t_end/5 reached
+        time.sleep(0.1)
+    proc.send_signal(signal.SIGTERM)
+    assert proc.wait(timeout=120) == 130
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "interrupted"
+    assert 0 < summary["time"] < summary["t_end"]
+    import imageio.v2 as imageio
+
+    frames = [f for f in imageio.get_reader(out / "movie.mp4")]
+    assert len(frames) >= 1
+    snaps = sorted(out.glob("snapshot_*.h5"))
+    with h5py.File(snaps[-1]) as f:
+        assert f["Header"].attrs["Time"] == pytest.approx(summary["time"])
