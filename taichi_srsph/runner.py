@@ -172,7 +172,8 @@ class _Outputs:
         from . import render
 
         plan, sim = self.plan, self.sim
-        sim.finish_primitives()
+        if plan.scene.sample is None:  # else sample() has just refreshed the primitives
+            sim.finish_primitives()
         w, h = plan.params["movie_width"], plan.params["movie_height"]
         if sim.dim == 2:
             img = self._frame2d(t, w, h)
