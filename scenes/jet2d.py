@@ -60,7 +60,6 @@ def throat_state(H0, gamma_ad):
     H = float(max(r.real for r in roots if abs(r.imag) < 1e-9))
     lorentz = H0 / H
     v = math.sqrt(1.0 - 1.0 / lorentz ** 2)
-    x = gamma_ad / (gamma_ad - 1.0)
     n_ratio = ((H - 1.0) / (H0 - 1.0)) ** (1.0 / (gamma_ad - 1.0))  # isentrope
     p_ratio = n_ratio * (H - 1.0) / (H0 - 1.0)
     return {"H": H, "lorentz": lorentz, "v": v, "n_ratio": n_ratio, "p_ratio": p_ratio,

@@ -16,7 +16,6 @@ Ghost generation is a serialised loop, so the ghost order — and with it every 
 deterministic.  Ghost slots follow the real particles; capacity is fixed at set-up from the
 initial particles (a clear error, never a silent overflow, if it is ever exceeded).
 """
-import math
 
 import numpy as np
 import taichi as ti

@@ -34,24 +34,3 @@ def triangular_box(x0, x1, y0, y1, dx, periodic_y: bool = False):
 def spacing_for_count(area: float, count: int) -> float:
     """Triangular-lattice spacing that puts ``count`` particles in ``area``: dx²√3/2 = area/count."""
     return math.sqrt(2.0 * area / (math.sqrt(3.0) * count))
-
-
-def inside_polygon(points, polygon) -> np.ndarray:
-    """Even–odd rule point-in-polygon test (polygon: (K,2) vertices)."""
-    x, y = points[:, 0], points[:, 1]
-    inside = np.zeros(len(points), bool)
-    px, py = polygon[:, 0], polygon[:, 1]
-    for k in range(len(polygon)):
-        xa, ya, xb, yb = px[k - 1], py[k - 1], px[k], py[k]
-        cross = ((ya > y) != (yb > y))
-        xint = xa + (y - ya) * (xb - xa) / np.where(yb != ya, yb - ya, 1.0)
-        inside ^= cross & (x < xint)
-    return inside
-
-
-def triangular_polygon(polygon, dx):
-    """Triangular-lattice points (spacing dx) inside a polygon."""
-    polygon = np.asarray(polygon, float)
-    (x0, y0), (x1, y1) = polygon.min(0), polygon.max(0)
-    pts, _, dy = triangular_box(x0, x1, y0, y1, dx)
-    return pts[inside_polygon(pts, polygon)], dy

@@ -7,8 +7,6 @@ writes the outputs of design.md §2 into ``out`` (default ``runs/NAME``).
 from __future__ import annotations
 
 import dataclasses
-import math
-import shutil
 import sys
 import time as _time
 from pathlib import Path
@@ -279,7 +277,6 @@ def execute(plan: Plan) -> Result:
     gamma_ad = scene.gamma_ad(params)
     t_end = float(scene.t_end(params))
     sim = Simulation(setup, num, gamma_ad)
-    compile_t0 = _time.perf_counter()
     outputs = _Outputs(plan, sim, t_end)
     status, message = "completed", None
     totals0 = sim.totals()

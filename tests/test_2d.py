@@ -5,7 +5,6 @@ import importlib
 import math
 
 import numpy as np
-import pytest
 
 from taichi_srsph import lattice, runner
 from taichi_srsph.boundaries import Periodic, Walls

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import taichi as ti
 
-from taichi_srsph import backend, kernel
+from taichi_srsph import kernel
 from taichi_srsph.neighbours import Grid
 
 
