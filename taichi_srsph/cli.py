@@ -22,11 +22,7 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def _parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="python -m taichi_srsph", description="Special-relativistic Godunov SPH on Taichi")
-    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    sub.add_parser("list", help="list the scenes")
-    sc = sub.add_parser("scene", help="run a scene to its end")
+def _scene_args(sc):
     sc.add_argument("name")
     sc.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
                     help="override a scene or numerics parameter (repeatable)")
@@ -36,12 +32,21 @@ def _parser() -> argparse.ArgumentParser:
     sc.add_argument("--t-end", type=float, default=None)
     sc.add_argument("--no-movie", action="store_true")
     sc.add_argument("--quiet", action="store_true")
-    sh = sub.add_parser("params", help="list the parameters of a scene with defaults")
-    sh.add_argument("name")
+
+
+def _name_arg(sp):
+    sp.add_argument("name")
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="python -m taichi_srsph", description="Special-relativistic Godunov SPH on Taichi")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for name, (help_, add_args, _) in COMMANDS.items():
+        add_args(sub.add_parser(name, help=help_))
     return p
 
 
-def _list():
+def _list(args):
     from .scene import registry
 
     scenes = registry()
@@ -51,11 +56,11 @@ def _list():
     return 0
 
 
-def _params(name):
+def _params(args):
     from .config import NUMERICS
     from .scene import get
 
-    scene = get(name)
+    scene = get(args.name)
     for title, table in (("scene", scene.all_params()), ("numerics", NUMERICS)):
         print(f"[{title}]")
         for key, prm in table.items():
@@ -95,14 +100,38 @@ def _terminate(signum, frame):
     raise KeyboardInterrupt
 
 
+def _lazy(module: str, attr: str):
+    """A command implemented in another module, imported only when it runs."""
+
+    def run(args):
+        import importlib
+
+        return getattr(importlib.import_module(module, __package__), attr)(args)
+
+    return run
+
+
+def _lazy_args(module: str, attr: str):
+    def add(sp):
+        import importlib
+
+        getattr(importlib.import_module(module, __package__), attr)(sp)
+
+    return add
+
+
+# command name -> (help, add_arguments(subparser), run(args) -> exit status)
+COMMANDS = {
+    "list": ("list the scenes", lambda sp: None, _list),
+    "params": ("list the parameters of a scene with defaults", _name_arg, _params),
+    "scene": ("run a scene to its end", _scene_args, _scene),
+}
+
+
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
     try:
-        if args.command == "list":
-            return _list()
-        if args.command == "params":
-            return _params(args.name)
-        return _scene(args)
+        return COMMANDS[args.command][2](args)
     except ConfigError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
