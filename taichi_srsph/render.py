@@ -32,6 +32,9 @@ Contract
   exception or KeyboardInterrupt).  No frame written: no file.
 * :func:`profile_frame` / :func:`save_profiles` draw 1D profiles (numerical as dots, exact as
   lines) with matplotlib's Agg canvas (no pyplot state).
+* :class:`SimulationFrames` makes the decorated 2D frames of a running simulation (movie and
+  interactive viewer share it); :func:`profile_fields` gives a 1D run's arrays for
+  :func:`profile_frame`.
 """
 import functools
 import os
@@ -399,6 +402,86 @@ def compose_frame(image: np.ndarray, *, time: float, label: str, vmin: float, vm
               stroke_width=max(1, size // 10), stroke_fill=tuple(255 - c for c in fg))
     bar = _colorbar_strip(height, float(vmin), float(vmax), cmap, bool(log), str(label), bg)
     return np.concatenate([np.asarray(pil), bar], axis=1)
+
+
+# ---------------------------------------------------------------------- frames of a simulation
+
+#: colour-bar labels of the fields a 2D frame can show
+FIELD_LABELS = {"lorentz": "Lorentz factor γ", "n": "rest-frame density n", "N": "lab density N",
+                "p": "pressure P", "vx": "v_x", "vy": "v_y"}
+
+
+def frame_spec(scene_movie: Mapping, movie_field: str = "auto") -> dict:
+    """Colour settings of a 2D frame: the scene's ``movie`` dict (``field``, ``log``, ``cmap``,
+    ``vmin``, ``vmax``), or for ``movie_field`` other than ``auto`` (``n``, ``logn``, ...) that
+    field with automatic range."""
+    if movie_field == "auto":
+        return dict(scene_movie)
+    return {"field": movie_field.replace("log", "") or movie_field, "log": movie_field.startswith("log")}
+
+
+def fit_extent(box, width: int, height: int) -> Tuple[float, float, float, float]:
+    """World rectangle of a ``width`` x ``height`` image showing ``box = ((x0, x1), (y0, y1))``
+    whole, centred, at the world aspect ratio (square pixels)."""
+    (x0, x1), (y0, y1) = box
+    s = max((x1 - x0) / width, (y1 - y0) / height)
+    cx, cy = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
+    return (cx - 0.5 * s * width, cx + 0.5 * s * width, cy - 0.5 * s * height, cy + 0.5 * s * height)
+
+
+class SimulationFrames:
+    """Decorated 2D frames of a running :class:`~taichi_srsph.simulation.Simulation`.
+
+    ``width`` x ``height`` is the whole frame, colour bar included; :meth:`renderer` makes a
+    :class:`Renderer` for the world view beside the bar (``box`` fitted at the world aspect
+    ratio), :meth:`frame` splats the real particles' ``field`` (``vx``/``vy`` are copied out of
+    the velocity on the device) and decorates the result with the walls and the time.  Used by
+    the movies and by the interactive viewer; create it after :func:`backend.init`.
+    """
+
+    def __init__(self, sim, box, width: int, height: int):
+        self.sim, self.box = sim, box
+        self.width, self.height = int(width), int(height)
+        self.view_width = self.width - bar_width(self.height)  # the world view, bar excluded
+        self._scratch = None
+
+    def renderer(self, spec: Mapping) -> Renderer:
+        field = spec["field"]
+        return Renderer(self.view_width, self.height, extent=fit_extent(self.box, self.view_width, self.height),
+                        cmap=spec.get("cmap", "inferno"), vmin=spec.get("vmin"), vmax=spec.get("vmax"),
+                        log=spec.get("log", False), label=FIELD_LABELS.get(field, field))
+
+    def values(self, field: str):
+        """The particle field holding ``field`` (a device-side copy for a velocity component)."""
+        st = self.sim.state
+        if field not in ("vx", "vy"):
+            return getattr(st, field)
+        if self._scratch is None:
+            self._scratch = ti.field(st.real, shape=st.capacity)
+        st.copy_component(st.vel, self._scratch, 0 if field == "vx" else 1, st.n_real)
+        return self._scratch
+
+    def walls(self):
+        return [pl for b in self.sim.boundaries if hasattr(b, "polylines") for pl in b.polylines()]
+
+    def frame(self, renderer: Renderer, field: str, time: float) -> np.ndarray:
+        """Splat and decorate one ``(height, width, 3)`` frame (primitives as they are now)."""
+        st = self.sim.state
+        img = renderer.render(st.x, self.values(field), st.h, st.n_real)
+        return renderer.compose(img, time=time, walls=self.walls())
+
+
+def profile_fields(sim) -> Tuple[np.ndarray, dict]:
+    """Host arrays of a 1D run's fluid particles for :func:`profile_frame`: ``x`` and
+    ``{"n", "p", "vx", "lorentz"}`` (plus ``vt = |v_t|`` with a tangential velocity)."""
+    from .state import FLUID
+
+    a = sim.state.to_numpy(["x", "vel", "n", "p", "lorentz", "kind"])
+    f = a["kind"] == FLUID
+    fields = {"n": a["n"][f], "p": a["p"][f], "vx": a["vel"][f, 0], "lorentz": a["lorentz"][f]}
+    if sim.vdim > 1:
+        fields["vt"] = np.abs(a["vel"][f, 1])
+    return a["x"][f, 0], fields
 
 
 # ---------------------------------------------------------------------- MP4

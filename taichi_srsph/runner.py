@@ -105,8 +105,7 @@ class _Outputs:
         # frames are also the cadence of the scene's time series (diagnostics), movie or not
         self.frame_times = [t_end * k / (p["frames"] - 1) for k in range(p["frames"])]
         self.series = []
-        self.renderer = None
-        self.scratch = None
+        self.renderer = self.frames2d = self.field2d = None
         self.n_snap = 0
         self.movie = None
         self.render_seconds = 0.0
@@ -176,12 +175,7 @@ class _Outputs:
         if sim.dim == 2:
             img = self._frame2d(t, w, h)
         else:
-            a = sim.state.to_numpy(["x", "vel", "n", "p", "lorentz", "kind"])
-            f = a["kind"] == FLUID
-            x = a["x"][f, 0]
-            fields = {"n": a["n"][f], "p": a["p"][f], "vx": a["vel"][f, 0], "lorentz": a["lorentz"][f]}
-            if sim.vdim > 1:
-                fields["vt"] = np.abs(a["vel"][f, 1])
+            x, fields = render.profile_fields(sim)
             ex = plan.scene.exact(plan.params, np.sort(x), t) if plan.scene.exact and t > 0 else None
             if ex is not None:
                 ex = {"x": np.sort(x), **{k: ex[k] for k in fields if k in ex}}
@@ -190,40 +184,14 @@ class _Outputs:
         self.render_seconds += _time.perf_counter() - t0
 
     def _frame2d(self, t, w, h):
-        """Splat the particles on the device (render.Renderer) and decorate the frame."""
+        """Splat the particles on the device (render.SimulationFrames) and decorate the frame."""
         from . import render
-        import taichi as ti
 
-        plan, sim = self.plan, self.sim
-        spec = dict(plan.scene.movie)
-        name = plan.params["movie_field"]
-        if name != "auto":
-            spec = {"field": name.replace("log", "") or name, "log": name.startswith("log")}
-        field, log = spec["field"], spec.get("log", False)
         if self.renderer is None:
-            (x0, x1), (y0, y1) = self.plan.scene_box
-            # keep the world aspect ratio: fit the box into the frame (colour bar excluded)
-            bw = render.bar_width(h)
-            sx = (x1 - x0) / (w - bw)
-            sy = (y1 - y0) / h
-            s_ = max(sx, sy)
-            cx, cy = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
-            extent = (cx - 0.5 * s_ * (w - bw), cx + 0.5 * s_ * (w - bw), cy - 0.5 * s_ * h, cy + 0.5 * s_ * h)
-            label = {"lorentz": "Lorentz factor γ", "n": "rest-frame density n", "N": "lab density N",
-                     "p": "pressure P", "vx": "v_x", "vy": "v_y"}.get(field, field)
-            self.renderer = render.Renderer(w - bw, h, extent=extent, cmap=spec.get("cmap", "inferno"),
-                                            vmin=spec.get("vmin"), vmax=spec.get("vmax"), log=log,
-                                            label=label)
-            self.scratch = ti.field(sim.state.real, shape=sim.state.capacity)
-        st = sim.state
-        if field in ("vx", "vy"):
-            st.copy_component(st.vel, self.scratch, 0 if field == "vx" else 1, st.n_real)
-            val = self.scratch
-        else:
-            val = getattr(st, field)
-        img = self.renderer.render(st.x, val, st.h, st.n_real)
-        walls = [pl for b in sim.boundaries if hasattr(b, "polylines") for pl in b.polylines()]
-        return self.renderer.compose(img, time=t, walls=walls)
+            spec = render.frame_spec(self.plan.scene.movie, self.plan.params["movie_field"])
+            self.frames2d = render.SimulationFrames(self.sim, self.plan.scene_box, w, h)
+            self.renderer, self.field2d = self.frames2d.renderer(spec), spec["field"]
+        return self.frames2d.frame(self.renderer, self.field2d, t)
 
     def profiles(self):
         if self.out is None or self.sim.dim != 1:
@@ -231,12 +199,7 @@ class _Outputs:
         from . import render
 
         plan, sim = self.plan, self.sim
-        a = sim.state.to_numpy(["x", "vel", "n", "p", "lorentz", "kind"])
-        f = a["kind"] == FLUID
-        x = a["x"][f, 0]
-        fields = {"n": a["n"][f], "p": a["p"][f], "vx": a["vel"][f, 0], "lorentz": a["lorentz"][f]}
-        if sim.vdim > 1:
-            fields["vt"] = np.abs(a["vel"][f, 1])
+        x, fields = render.profile_fields(sim)
         xs = np.linspace(x.min(), x.max(), 4000)
         ex = None
         if plan.scene.exact:
