@@ -18,6 +18,7 @@ Contract
 from __future__ import annotations
 
 import contextlib
+import io
 import dataclasses
 import functools
 import os
@@ -45,6 +46,7 @@ class BackendInfo:
 
 
 _current: BackendInfo | None = None
+banner = ""  # what ti.init printed ("[Taichi] Starting on arch=...")
 
 
 _PROBE = """
@@ -114,11 +116,15 @@ def init(arch: str = "cpu", precision: str = "f64", fast_math: bool | None = Non
     import taichi as ti
 
     fp = ti.f64 if precision == "f64" else ti.f32
-    # ti.init prints "Starting on arch=..." on stdout; keep stdout for the program's own output.
-    with contextlib.redirect_stdout(sys.stderr):
+    # ti.init prints "Starting on arch=..." on stdout; keep stdout for the program's own output
+    # and hold the line back (``banner``): a run shows it once its input has been accepted
+    global banner
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
         ti.init(arch=getattr(ti, concrete), default_fp=fp, default_ip=ti.i32,
                 fast_math=bool(fast_math), debug=debug, log_level=ti.ERROR,
                 offline_cache=True)
+    banner = buf.getvalue().strip()
     _current = info
     return info
 

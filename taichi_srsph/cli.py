@@ -1,7 +1,7 @@
 """Command line: a thin argparse front end over the library (design.md §2).
 
     python -m taichi_srsph list
-    python -m taichi_srsph scene NAME [--set key=value ...] [--arch ...] [--precision ...]
+    python -m taichi_srsph scene NAME [--set key=value ...] [--arch ...] [--precision ...] [--restart SNAP]
                                       [--out DIR] [--t-end T] [--no-movie] [--quiet]
 
 A user mistake (unknown scene or key, invalid value, unavailable backend) is answered with one
@@ -32,6 +32,9 @@ def _scene_args(sc):
     sc.add_argument("--t-end", type=float, default=None)
     sc.add_argument("--no-movie", action="store_true")
     sc.add_argument("--quiet", action="store_true")
+    sc.add_argument("--restart", default=None, metavar="DIR/snapshot_NNNN.h5",
+                    help="continue a run from one of its snapshots (outputs go to its directory "
+                         "unless --out is given)")
 
 
 def _name_arg(sp):
@@ -75,8 +78,12 @@ def _scene(args):
     for flag, key in ((args.arch, "arch"), (args.precision, "precision"), (args.t_end, "t_end")):
         if flag is not None:
             overrides[key] = flag
-    out = Path(args.out) if args.out else Path("runs") / args.name
-    plan = runner.prepare(args.name, overrides, out=out, movie=not args.no_movie, quiet=args.quiet)
+    if args.out:
+        out = Path(args.out)
+    else:
+        out = Path(args.restart).parent if args.restart else Path("runs") / args.name
+    plan = runner.prepare(args.name, overrides, out=out, movie=not args.no_movie, quiet=args.quiet,
+                          restart=args.restart)
     try:
         backend.resolve_arch(plan.numerics.arch)
     except backend.BackendUnavailable as err:
@@ -125,6 +132,8 @@ COMMANDS = {
     "list": ("list the scenes", lambda sp: None, _list),
     "params": ("list the parameters of a scene with defaults", _name_arg, _params),
     "scene": ("run a scene to its end", _scene_args, _scene),
+    "tradeoff": ("error against run time over a grid of settings (--vary key=v1,v2)",
+                 _lazy_args(".tradeoff", "add_arguments"), _lazy(".tradeoff", "main")),
 }
 
 

@@ -104,7 +104,9 @@ class Hydro:
                 self.s.lorentz[i], self.s.H[i], self.s.n[i], self.s.p[i], self.s.cs[i] = lorentz, H, n, p, cs
                 self.s.vel[i] = vfac * self.s.S[i]
                 v2 = self.s.vel[i].dot(self.s.vel[i])
-                ok = (v2 < 1.0) and (n > 0.0) and (p >= 0.0) and (lorentz >= 1.0) and (cs >= 0.0)
+                # e > 0 and finite: the floors of con2prim must not hide a corrupted state
+                ok = (v2 < 1.0) and (n > 0.0) and (p >= 0.0) and (lorentz >= 1.0) and (cs >= 0.0) \
+                    and (self.s.e[i] > 0.0) and (self.s.e[i] < 1e300)
                 if not ok or not (ti.abs(p) < 1e300 and ti.abs(lorentz) < 1e300):
                     ti.atomic_max(self.red_i[None], i)
         return self.red_i[None]

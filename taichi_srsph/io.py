@@ -7,6 +7,9 @@ Snapshot layout (SWIFT/GADGET-like), one file per output time::
     Parameters   attrs  every run parameter, nested dicts flattened with '.'
     PartType0    one contiguous, uncompressed dataset per particle quantity, row i = particle i
                  (Coordinates N x 3 with unused axes zero, Velocities, ParticleIDs, ...)
+    Restart      (optional) the raw simulation state for ``scene --restart``: every carried
+                 field of every real particle (fluid and frozen) in memory order and native
+                 precision, and attrs with the run's clock and resolved parameters (JSON)
 
 Contract
 --------
@@ -181,13 +184,15 @@ class Snapshot:
 def write_snapshot(path: str | os.PathLike, *, time: float, step: int, dimension: int,
                    box_size, scene: str, parameters: Mapping[str, Any],
                    particles: Mapping[str, np.ndarray],
-                   extra_header: Mapping[str, Any] | None = None) -> Path:
+                   extra_header: Mapping[str, Any] | None = None,
+                   restart: Mapping[str, Any] | None = None) -> Path:
     """Write one snapshot atomically; returns the final path.
 
     ``box_size``: scalar, sequence of up to 3 values (padded with 0 for unused/unbounded axes)
     or ``None`` (all zero).  ``particles`` maps dataset name to an array with one row per
     particle; pass vectors through :func:`pad3` to get the N x 3 layout.  ``extra_header``
-    adds attributes to ``Header`` (e.g. ``Arch``, ``Precision``).
+    adds attributes to ``Header`` (e.g. ``Arch``, ``Precision``).  ``restart`` =
+    ``{"fields": {name: array}, "attrs": {name: scalar or str}}`` fills the ``Restart`` group.
     """
     import h5py
 
@@ -225,7 +230,37 @@ def write_snapshot(path: str | os.PathLike, *, time: float, step: int, dimension
             g = f.create_group("PartType0")
             for k, a in arrays.items():
                 g.create_dataset(k, data=a)  # contiguous, uncompressed: fast to write and read
+            if restart is not None:
+                r = f.create_group("Restart")
+                for k, a in restart["fields"].items():
+                    r.create_dataset(k, data=np.ascontiguousarray(a))
+                for k, v in restart["attrs"].items():
+                    r.attrs[k] = v
     return Path(path)
+
+
+def read_restart(path: str | os.PathLike) -> dict:
+    """The ``Restart`` group of a snapshot: ``{"fields": {...}, "attrs": {...}, "header": {...}}``.
+
+    Raises :class:`SnapshotError` naming the file if it is missing, unreadable or has no
+    ``Restart`` group (e.g. written by another code)."""
+    import h5py
+
+    p = Path(path)
+    if not p.is_file():
+        raise SnapshotError(f"snapshot {p} does not exist")
+    try:
+        with h5py.File(p, "r") as f:
+            if "Restart" not in f or "Header" not in f:
+                raise SnapshotError(f"snapshot {p} has no Restart group: it cannot be continued")
+            r = f["Restart"]
+            return {"fields": {k: r[k][()] for k in r.keys()},
+                    "attrs": {k: _py(v) for k, v in r.attrs.items()},
+                    "header": {k: _py(v) for k, v in f["Header"].attrs.items()}}
+    except SnapshotError:
+        raise
+    except (OSError, KeyError, ValueError) as exc:
+        raise SnapshotError(f"snapshot {p} is not a readable HDF5 file: {exc}") from exc
 
 
 def read_snapshot(path: str | os.PathLike, fields: list[str] | None = None) -> Snapshot:

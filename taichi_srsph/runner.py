@@ -7,6 +7,7 @@ writes the outputs of design.md §2 into ``out`` (default ``runs/NAME``).
 from __future__ import annotations
 
 import dataclasses
+import json
 import sys
 import time as _time
 from pathlib import Path
@@ -28,6 +29,13 @@ class Plan:
     out: Path | None
     movie: bool
     quiet: bool
+    restart: dict | None = None  # io.read_restart() of the snapshot a run continues from
+    restart_index: int = -1
+
+
+#: parameters a restarted run may change (everything else is fixed by the snapshot)
+RESTART_MUTABLE = ("t_end", "max_steps", "max_wall", "arch", "movie_field", "fps", "movie_width",
+                   "movie_height")
 
 
 @dataclasses.dataclass
@@ -38,15 +46,53 @@ class Result:
 
 
 def prepare(name: str, overrides: dict | None = None, out=None, movie: bool = True,
-            quiet: bool = True) -> Plan:
-    """Validate a run; raises ConfigError with a one-line message on any bad input."""
+            quiet: bool = True, restart=None) -> Plan:
+    """Validate a run; raises ConfigError with a one-line message on any bad input.
+
+    ``restart``: path of a snapshot to continue from; the run then takes every parameter from
+    the snapshot, and ``overrides`` may only change those in :data:`RESTART_MUTABLE`."""
     scene = get_scene(name)
-    scene_over, num_over = split_overrides(dict(overrides or {}), scene.all_params())
+    ck, index = None, -1
+    overrides = dict(overrides or {})
+    if restart is not None:
+        ck, index, overrides = _restart_overrides(scene, Path(restart), overrides)
+    scene_over, num_over = split_overrides(overrides, scene.all_params())
     params = scene.resolve(scene_over)
     numerics = numerics_from(num_over)
     if scene.t_end(params) is None:
         raise ConfigError(f"scene {name} needs t_end")
-    return Plan(scene, params, numerics, Path(out) if out is not None else None, movie, quiet)
+    if ck is not None and float(scene.t_end(params)) <= float(ck["attrs"]["time"]):
+        raise ConfigError(f"t_end={scene.t_end(params):.6g} is not after the snapshot time "
+                          f"{ck['attrs']['time']:.6g}; pass a later --t-end to continue")
+    return Plan(scene, params, numerics, Path(out) if out is not None else None, movie, quiet, ck, index)
+
+
+def _restart_overrides(scene, path: Path, overrides: dict):
+    """Read the restart state and merge the user's overrides into the snapshot's parameters."""
+    try:
+        ck = io.read_restart(path)
+    except io.SnapshotError as err:
+        raise ConfigError(str(err)) from None
+    m = io.SNAPSHOT_PATTERN.match(path.name)
+    if m is None:
+        raise ConfigError(f"--restart expects a file named snapshot_NNNN.h5, got {path.name}")
+    if ck["header"].get("Scene") != scene.name:
+        raise ConfigError(f"{path} is a snapshot of scene {ck['header'].get('Scene')!r}, not {scene.name!r}")
+    saved = json.loads(ck["attrs"]["run_parameters"])
+    from .config import NUMERICS
+
+    table = {**scene.all_params(), **NUMERICS}
+    merged = {k: v for k, v in saved.items() if k in table and v != table[k].default}
+    for key, value in overrides.items():
+        if key not in table:
+            continue  # split_overrides names the unknown key
+        if key in RESTART_MUTABLE:
+            merged[key] = value
+            continue
+        if table[key].check(key, value) != saved.get(key, table[key].default):
+            raise ConfigError(f"{key} cannot change on restart (the snapshot has {key}={saved.get(key)!r}); "
+                              f"allowed: {', '.join(RESTART_MUTABLE)}")
+    return ck, int(m.group(1)), merged
 
 
 class _Progress:
@@ -110,6 +156,19 @@ class _Outputs:
         self.movie = None
         self.render_seconds = 0.0
         self.last_snapshot = None
+        self.totals0 = None
+        self.movie_name = "movie.mp4"
+
+    def resume(self, ck: dict, index: int):
+        """Continue the output schedule of a restarted run after snapshot number ``index``."""
+        t = float(ck["attrs"]["time"])
+        eps = 1e-9 * self.t_end
+        self.snap_times = [x for x in self.snap_times if x > t + eps]
+        self.frame_times = [x for x in self.frame_times if x > t + eps]
+        self.series = json.loads(ck["attrs"]["series"])
+        self.n_snap = index + 1
+        if self.out is not None and (self.out / io.snapshot_name(index)).exists():
+            self.movie_name = f"movie_from_{index:04d}.mp4"  # keep the first part's movie
 
     def open(self):
         if self.out is None:
@@ -118,7 +177,7 @@ class _Outputs:
         if self.plan.movie:
             from .render import MovieWriter
 
-            self.movie = MovieWriter(self.out / "movie.mp4", fps=self.plan.params["fps"])
+            self.movie = MovieWriter(self.out / self.movie_name, fps=self.plan.params["fps"])
             self.movie.__enter__()
 
     def next_time(self, t):
@@ -140,15 +199,20 @@ class _Outputs:
             self.snap_times.pop(0)
             self.snapshot()
 
-    def snapshot(self):
+    def snapshot(self, extra_header=None):
         sim, plan = self.sim, self.plan
         sim.finish_primitives()  # primitives at the current positions (does not alter the run)
         path = self.out / io.snapshot_name(self.n_snap)
         box = [list(b) for b in plan.scene_box]
         box3 = [float(b[1] - b[0]) for b in box] + [0.0] * (3 - len(box))
+        ck = sim.checkpoint()
+        ck["attrs"].update(run_parameters=json.dumps(io.to_jsonable(_flat_parameters(plan))),
+                           series=json.dumps(io.to_jsonable(self.series)),
+                           totals_initial=json.dumps(self.totals0))
         io.write_snapshot(path, time=sim.time, step=sim.step_count, dimension=sim.dim, box_size=box3,
                           scene=plan.scene.name, parameters=_flat_parameters(plan),
-                          particles=_snapshot_particles(sim, sim.gamma_ad, True))
+                          particles=_snapshot_particles(sim, sim.gamma_ad, True),
+                          extra_header=extra_header, restart=ck)
         self.n_snap += 1
         self.last_snapshot = path
 
@@ -231,6 +295,22 @@ def run_scene(name: str, overrides: dict | None = None, *, out=None, arch: str |
     return execute(plan)
 
 
+#: the largest Lorentz factor an f32 run may start with (tools/extremes.py: primitive recovery
+#: in f32 loses v to round-off beyond it: 1 − v ~ 1/(2γ²) falls below the f32 epsilon)
+F32_MAX_LORENTZ = 100.0
+
+
+def _refuse_unworkable(plan, setup, precision):
+    """Refuse, before any step, a run the chosen precision cannot represent (ConfigError)."""
+    v2 = np.sum(np.asarray(setup.vel, dtype=np.float64).reshape(len(setup.x), -1) ** 2, axis=1)
+    if v2.size and np.max(v2) >= 1.0:
+        raise ConfigError("the initial state has |v| >= 1")
+    lorentz = float(1.0 / np.sqrt(1.0 - np.max(v2))) if v2.size else 1.0
+    if precision == "f32" and lorentz > F32_MAX_LORENTZ:
+        raise ConfigError(f"f32 cannot represent the initial Lorentz factor {lorentz:.4g} "
+                          f"(limit {F32_MAX_LORENTZ:g}); use --precision f64")
+
+
 def execute(plan: Plan) -> Result:
     scene, params, num = plan.scene, plan.params, plan.numerics
     info = backend.init(num.arch, num.precision)
@@ -239,16 +319,29 @@ def execute(plan: Plan) -> Result:
     plan.scene_box = setup.box
     gamma_ad = scene.gamma_ad(params)
     t_end = float(scene.t_end(params))
+    _refuse_unworkable(plan, setup, info.precision)
+    if not plan.quiet and backend.banner:
+        print(backend.banner, file=sys.stderr)
     sim = Simulation(setup, num, gamma_ad)
     outputs = _Outputs(plan, sim, t_end)
-    status, message = "completed", None
+    status, message, fault_snapshot = "completed", None, None
     totals0 = sim.totals()
+    if plan.restart is not None:
+        try:
+            sim.restore(plan.restart)
+        except ValueError as err:
+            raise ConfigError(f"cannot restart from this snapshot: {err}") from None
+        totals0 = json.loads(plan.restart["attrs"]["totals_initial"])
+        outputs.resume(plan.restart, plan.restart_index)
+    outputs.totals0 = totals0
+    steps0 = sim.step_count
+    first_step = 0.0
     n_fluid = int(np.sum(np.asarray(setup.kind) == FLUID))
     progress = _Progress(t_end, n_fluid, plan.quiet)
     step_wall = 0.0
     try:
         outputs.open()
-        if plan.out is not None:
+        if plan.out is not None and plan.restart is None:
             outputs.snapshot()
             outputs.due(0.0)
         max_steps, max_wall = params["max_steps"], params["max_wall"]
@@ -263,6 +356,8 @@ def execute(plan: Plan) -> Result:
             ts = _time.perf_counter()
             sim.step(dt_max=target - sim.time)
             step_wall += _time.perf_counter() - ts
+            if sim.step_count == steps0 + 1:
+                first_step = step_wall  # includes compiling the step's kernels
             if abs(sim.time - target) <= 1e-12 * t_end:
                 sim.time = target  # land on output times exactly
             outputs.due(sim.time)
@@ -271,6 +366,13 @@ def execute(plan: Plan) -> Result:
         sim.finish_primitives()
     except PhysicsError as err:
         status, message = "failed", str(err)
+        if plan.out is not None and sim.restore_last_good():
+            # the last verified state, one step before the fault, for inspection (and restart)
+            try:
+                outputs.snapshot(extra_header={"Status": "last good state before a fault"})
+                fault_snapshot = str(outputs.last_snapshot)
+            except PhysicsError:
+                pass
     except KeyboardInterrupt:
         status, message = "interrupted", "interrupted by the user"
     finally:
@@ -296,8 +398,11 @@ def execute(plan: Plan) -> Result:
         "scene": scene.name, "parameters": _flat_parameters(plan), "arch": info.arch,
         "precision": info.precision, "particles": n_fluid, "particles_total": int(sim.state.n_real),
         "steps": sim.step_count, "time": sim.time, "t_end": t_end, "wall_seconds": wall,
-        "step_seconds": step_wall,
-        "particle_steps_per_second": n_fluid * sim.step_count / step_wall if step_wall > 0 else None,
+        "step_seconds": step_wall, "first_step_seconds": first_step,
+        # time per step after the first (which compiles the kernels): the speed a long run sees
+        "steady_step_seconds": ((step_wall - first_step) / (sim.step_count - steps0 - 1)
+                                if sim.step_count - steps0 > 1 else None),
+        "particle_steps_per_second": n_fluid * (sim.step_count - steps0) / step_wall if step_wall > 0 else None,
         "energy_drift": e_drift if energy_ok else None,
         "momentum_drift": m_drift if momentum_ok else None,
         "energy_drift_with_boundaries": e_drift, "momentum_drift_with_boundaries": m_drift,
@@ -305,6 +410,11 @@ def execute(plan: Plan) -> Result:
         "status": status, "message": message, "render_seconds": outputs.render_seconds,
         "code_version": __version__, "diagnostics": diag,
     }
+    if fault_snapshot is not None:
+        summary["last_good_snapshot"] = fault_snapshot
+    if plan.restart is not None:
+        summary["restarted_from"] = {"index": plan.restart_index, "time": plan.restart["attrs"]["time"],
+                                     "step": plan.restart["attrs"]["step"]}
     if plan.out is not None:
         if status == "completed":
             if outputs.snap_times or outputs.last_snapshot is None:

@@ -63,6 +63,7 @@ class Simulation:
         if bits > 31:
             raise ValueError(f"{bits} wall images exceed the 31 energy-guard bits")
         self.time, self.step_count, self.dt = 0.0, 0, 0.0
+        self._good = None  # (time, step, dt) of the state in the device backup
         self._load(setup)
 
     # ---- initial state ----------------------------------------------------------------------
@@ -160,6 +161,8 @@ class Simulation:
         self._redilate()  # h changed: the widest kernel per cell must follow
         hy.density(s.n_total)
         self._check(hy.primitives(s.n_total))
+        s.backup()  # a verified state: what a fault in a later step is reported from
+        self._good = (self.time, self.step_count, self.dt)
         self._refresh_ghosts()
         dt = hy.timestep(s.n_total)
         if not math.isfinite(dt) or dt <= 0.0:
@@ -184,6 +187,42 @@ class Simulation:
         self._bin()
         hy.density(s.n_total)
         self._check(hy.primitives(s.n_total))
+
+    # ---- faults and restarts -------------------------------------------------------------------
+    def restore_last_good(self) -> bool:
+        """After a PhysicsError: return to the last state whose primitives passed the check (the
+        start of the previous step, h already updated).  False if there is none yet."""
+        if self._good is None:
+            return False
+        self.state.restore_backup()
+        self.time, self.step_count, self.dt = self._good
+        return True
+
+    def checkpoint(self) -> dict:
+        """The complete restart state: carried fields in slot order plus the clock.  Restoring
+        it (:meth:`restore`) into a freshly built Simulation of the same scene and numerics
+        continues the run bitwise (the grid and all work fields are rebuilt from it each step)."""
+        attrs = {"time": float(self.time), "step": int(self.step_count), "dt": float(self.dt),
+                 "h_max_abs": float(self.hydro.h_max_abs[None]), "n_real": int(self.state.n_real),
+                 "precision": backend.current().precision}
+        for k, b in enumerate(self.boundaries):
+            if hasattr(b, "crossings"):
+                attrs[f"boundary{k}.crossings"] = int(b.crossings)
+        return {"fields": self.state.raw(), "attrs": attrs}
+
+    def restore(self, ck: dict):
+        """Continue from :meth:`checkpoint` output (raises ValueError if it does not fit)."""
+        a, fields = ck["attrs"], ck["fields"]
+        if int(a["n_real"]) != self.state.n_real:
+            raise ValueError(f"restart state has {a['n_real']} particles, the scene builds {self.state.n_real}")
+        if a["precision"] != backend.current().precision:
+            raise ValueError(f"restart state is {a['precision']}, the run is {backend.current().precision}")
+        self.state.load(fields)
+        self.hydro.h_max_abs[None] = float(a["h_max_abs"])
+        self.time, self.step_count, self.dt = float(a["time"]), int(a["step"]), float(a["dt"])
+        for k, b in enumerate(self.boundaries):
+            if f"boundary{k}.crossings" in a:
+                b.crossings = int(a[f"boundary{k}.crossings"])
 
     # ---- diagnostics helpers ------------------------------------------------------------------
     def totals(self) -> dict:

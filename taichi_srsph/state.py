@@ -49,6 +49,9 @@ class ParticleState:
             setattr(self, name, self._make(kind))
         self._tmp = {name: self._make(kind) for name, kind in CARRIED.items()}  # reorder buffers
         self._pairs = [(getattr(self, name), self._tmp[name]) for name in CARRIED]
+        # last verified state, kept on the device so that a fault can be reported from it
+        self._bak = {name: self._make(kind) for name, kind in CARRIED.items()}
+        self._bak_pairs = [(getattr(self, name), self._bak[name]) for name in CARRIED]
         self._shapes = shapes
 
     def _make(self, kind):
@@ -72,6 +75,30 @@ class ParticleState:
         for k in range(count):
             for f, t in ti.static(self._pairs):
                 f[k] = t[k]
+
+    @ti.kernel
+    def _backup(self, count: ti.i32):
+        for k in range(count):
+            for f, b in ti.static(self._bak_pairs):
+                b[k] = f[k]
+
+    @ti.kernel
+    def _restore(self, count: ti.i32):
+        for k in range(count):
+            for f, b in ti.static(self._bak_pairs):
+                f[k] = b[k]
+
+    def backup(self):
+        """Copy every carried field of the real particles into the backup slots."""
+        self._backup(self.n_real)
+
+    def restore_backup(self):
+        """Put the state saved by :meth:`backup` back (the slot order included)."""
+        self._restore(self.n_real)
+
+    def raw(self) -> dict:
+        """Every carried field of the real particles in memory (slot) order: the restart state."""
+        return {name: getattr(self, name).to_numpy()[: self.n_real] for name in CARRIED}
 
     def permute(self, order, count: int):
         """Reorder the first ``count`` particles: new slot k holds old particle ``order[k]``."""
