@@ -132,6 +132,8 @@ COMMANDS = {
     "list": ("list the scenes", lambda sp: None, _list),
     "params": ("list the parameters of a scene with defaults", _name_arg, _params),
     "scene": ("run a scene to its end", _scene_args, _scene),
+    "compare": ("one scene on several backends and precisions: speed and differences",
+                _lazy_args(".compare", "add_arguments"), _lazy(".compare", "main")),
     "tradeoff": ("error against run time over a grid of settings (--vary key=v1,v2)",
                  _lazy_args(".tradeoff", "add_arguments"), _lazy(".tradeoff", "main")),
 }

@@ -1,0 +1,38 @@
+"""The ``compare`` command: backends this machine lacks are listed, not errors; two cpu-f64 runs
+agree bit for bit; f32 stays close to f64 over a few steps."""
+import json
+
+from taichi_srsph import backend
+
+from test_cli import cli
+
+
+def test_compare_lists_backends_and_checks_cpu_determinism(tmp_path):
+    out = tmp_path / "cmp"
+    r = cli("compare", "jet2d", "--set", "particles=600", "--steps", "6", "--archs", "cpu,cuda,vulkan",
+            "--precision", "f32,f64", "--out", out, timeout=600)
+    assert r.returncode == 0, r.stderr
+    res = json.load(open(out / "compare.json"))
+    assert res["cpu_f64_bitwise"] is True  # deterministic neighbour order and summation
+    rows = {row["label"]: row for row in res["rows"]}
+    for arch in ("cuda", "vulkan"):
+        if not backend.probe(arch):
+            assert rows[f"{arch}-f32"]["status"] == "unavailable"
+            assert rows[f"{arch}-f64"]["status"] == "unavailable"
+    f32 = rows["cpu-f32"]
+    assert f32["status"] == "stopped" and f32["steps"] == 6
+    d = f32["difference_from_cpu_f64"]
+    # f32 round-off (6e-8) grows over 6 steps of pair sums; measured ~1e-5, bound 1e-3
+    for k in ("n", "P", "lorentz"):
+        assert 0 < d[k]["max_rel"] < 1e-3, (k, d[k])
+    assert rows["cpu-f64"]["particle_steps_per_second"] > 0
+    assert "bitwise identical: True" in (out / "compare.txt").read_text()
+
+
+def test_compare_refuses_bad_lists(tmp_path):
+    for args, word in [(["--archs", "tpu"], "archs"), (["--precision", "f16"], "precision"),
+                       (["--set", "arch=cpu"], "--archs"), (["--steps", "1"], "steps")]:
+        r = cli("compare", "sod", *args, "--out", tmp_path / "x")
+        lines = r.stderr.strip().splitlines()
+        assert r.returncode == 2 and len(lines) == 1 and word in lines[0], (args, r.stderr)
+        assert not (tmp_path / "x").exists()
