@@ -136,6 +136,7 @@ COMMANDS = {
                 _lazy_args(".compare", "add_arguments"), _lazy(".compare", "main")),
     "tradeoff": ("error against run time over a grid of settings (--vary key=v1,v2)",
                  _lazy_args(".tradeoff", "add_arguments"), _lazy(".tradeoff", "main")),
+    "view": ("run a scene live in a window", _lazy_args(".viewer", "add_arguments"), _lazy(".viewer", "main")),
 }
 
 

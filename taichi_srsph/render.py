@@ -445,11 +445,12 @@ class SimulationFrames:
         self.view_width = self.width - bar_width(self.height)  # the world view, bar excluded
         self._scratch = None
 
-    def renderer(self, spec: Mapping) -> Renderer:
+    def renderer(self, spec: Mapping, **kw) -> Renderer:
+        """A renderer of ``spec`` (:func:`frame_spec`); ``kw`` go to :class:`Renderer`."""
         field = spec["field"]
         return Renderer(self.view_width, self.height, extent=fit_extent(self.box, self.view_width, self.height),
                         cmap=spec.get("cmap", "inferno"), vmin=spec.get("vmin"), vmax=spec.get("vmax"),
-                        log=spec.get("log", False), label=FIELD_LABELS.get(field, field))
+                        log=spec.get("log", False), label=FIELD_LABELS.get(field, field), **kw)
 
     def values(self, field: str):
         """The particle field holding ``field`` (a device-side copy for a velocity component)."""
