@@ -336,6 +336,7 @@ def execute(plan: Plan) -> Result:
     outputs.totals0 = totals0
     steps0 = sim.step_count
     first_step = 0.0
+    max_lorentz = 1.0  # largest γ seen (every 20 steps and at the end)
     n_fluid = int(np.sum(np.asarray(setup.kind) == FLUID))
     progress = _Progress(t_end, n_fluid, plan.quiet)
     step_wall = 0.0
@@ -362,7 +363,9 @@ def execute(plan: Plan) -> Result:
                 sim.time = target  # land on output times exactly
             outputs.due(sim.time)
             if sim.step_count % 20 == 0:
-                progress.update(sim.time, sim.step_count, float(sim.state.lorentz.to_numpy()[: sim.state.n_real].max()))
+                lorentz_now = float(sim.state.lorentz.to_numpy()[: sim.state.n_real].max())
+                max_lorentz = max(max_lorentz, lorentz_now)
+                progress.update(sim.time, sim.step_count, lorentz_now)
         sim.finish_primitives()
     except PhysicsError as err:
         status, message = "failed", str(err)
@@ -382,6 +385,8 @@ def execute(plan: Plan) -> Result:
     a = sim.state.to_numpy()
     fluid = {k: v[a["kind"] == FLUID] for k, v in a.items()}
     totals1 = sim.totals()
+    if len(fluid["lorentz"]):
+        max_lorentz = max(max_lorentz, float(np.max(fluid["lorentz"])))
     from .diagnostics import drift
 
     e_drift, m_drift = drift(totals0, totals1)
@@ -408,6 +413,7 @@ def execute(plan: Plan) -> Result:
         "energy_drift_with_boundaries": e_drift, "momentum_drift_with_boundaries": m_drift,
         "totals_initial": totals0, "totals_final": totals1,
         "status": status, "message": message, "render_seconds": outputs.render_seconds,
+        "max_lorentz": max_lorentz,
         "code_version": __version__, "diagnostics": diag,
     }
     if fault_snapshot is not None:
