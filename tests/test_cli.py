@@ -60,6 +60,21 @@ BAD = [
     (["scene", "jet2d", "--set", "aperture=2"], ["aperture", "width"]),
     (["scene", "sod", "--t-end", "-1"], ["t_end"]),
     (["scene", "sod", "--precision", "f16"], ["precision", "f32"]),
+    (["scene", "sod", "--set", "p_l=0"], ["p_l", "> 0"]),
+    (["scene", "sod", "--set", "n_r=-1"], ["n_r", "> 0"]),
+    (["scene", "sod", "--set", "gamma_ad=1"], ["gamma_ad", "> 1"]),
+    (["scene", "sod", "--set", "vx_l=1"], ["vx_l", "< 1"]),
+    (["scene", "sod", "--set", "vx_l=nan"], ["vx_l"]),
+    (["scene", "sod", "--set", "n_left=3"], ["n_left", ">= 8"]),
+    (["scene", "jet2d", "--set", "particles=0"], ["particles"]),
+    (["scene", "vacuum1d", "--set", "H0=1"], ["H0", "> 1"]),
+    (["scene", "sod", "--set", "c_smooth=10"], ["c_smooth", "<= 4"]),
+    (["scene", "sod", "--set", "eta=0.1"], ["eta", ">= 0.5"]),
+    (["scene", "sod", "--set", "recon=weno"], ["recon", "muscl, first"]),
+    (["scene", "sod", "--arch", "tpu"], ["arch", "cpu"]),
+    (["scene", "sod", "--set", "snapshots=-1"], ["snapshots", ">= 0"]),
+    (["scene", "ultra_shock", "--precision", "f32", "--set", "n_left=20", "--set", "n_right=20"],
+     ["f32", "Lorentz", "f64"]),  # a combination that cannot work
 ]
 
 
