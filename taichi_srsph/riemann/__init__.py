@@ -63,3 +63,4 @@ def solve(n_l, p_l, vn_l, vt_l, n_r, p_r, vn_r, vt_r, gamma_ad, solver: str = "e
 
 
 from . import exact  # noqa: E402,F401  (registers "exact")
+from . import exact_novt, hllc, hlle  # noqa: E402,F401  (register "exact_novt", "hllc", "hlle")

@@ -1,0 +1,150 @@
+"""SR HLLE pair solver: (p*, v*) are the pressure and normal velocity of the HLL state.
+
+Registered as ``"hlle"``: ``solve(n_l, p_l, vn_l, vt_l, n_r, p_r, vn_r, vt_r, gamma_ad) -> (p*, v*)``.
+
+Physics (c = 1, ideal gas, H = 1 + X p/n, X = Γ/(Γ−1))
+-------------------------------------------------------
+The HLL approximation (Harten, Lax & van Leer 1983; Einfeldt 1988; relativistic form as in
+Schneider et al. 1993 and Mignone & Bodo 2005 §2) replaces the fan between the fastest left- and
+right-going signals by one constant state, fixed by the integral conservation law,
+
+    U_hll = (λ_R U_R − λ_L U_L + F_L − F_R)/(λ_R − λ_L),
+
+for U = (D, m_n, m_t, τ) = (nγ, nHγ² v^n, nHγ² v^t, nHγ² − p − nγ) with fluxes
+(D v^n, m_n v^n + p, m_t v^n, m_n − D v^n).  The wave speeds are those of :mod:`.hllc` (Davis
+estimate of the fast characteristic speeds with v^t, MB05/MB06): λ± = (v^n ± r)/(1 ± v^n r),
+r² = c_s² g/(c_s² g + (1 − c_s²)(1 − (v^n)²)), g = 1/γ².  p* and v* are the primitive pressure and
+normal velocity of U_hll, recovered with the project's (S, e) → h equation (method spec §4,
+:mod:`taichi_srsph.con2prim`).
+
+Why this choice
+---------------
+The alternative "v* = λ* from the HLLC quadratic, p* from the HLL state" is not a different
+solver: the HLLC quadratic F_E λ*² − (E + F_m) λ* + m = 0 says exactly that m^hll = (E^hll + p)λ*
+with p = F^hll_m − λ* F^hll_E, i.e. the pressure of the HLL (E, m) at velocity λ* *is* the HLLC
+p*.  Full primitive recovery is the genuinely HLLE estimate, and the cheapest of the three
+solvers here: no logarithm or exponential at all (the wave speeds are algebraic), eight square
+roots in all, and a safeguarded Newton iteration on the thermal enthalpy h = H − 1 that converges in
+1–4 steps.  It is robust because the HLL state has D > 0 by construction and is physical
+(e² > 1 + S²) whenever λ_L, λ_R bound the signal speeds; otherwise h is floored, so p* > 0 and
+|v*| < 1 always.
+
+Evaluation.  Only per-baryon ratios of U_hll enter the recovery, so 1/(λ_R − λ_L) cancels except
+in the density.  Every side contributes through q = λ_R − v^n_R or v^n_L − λ_L, formed without
+cancellation: λ+ − v^n = r(1 − (v^n)²)/(1 + v^n r) for the side's own wave, and for the other side
+(λ+ − v^n)_L + (v^n_L − v^n_R).  τ = E − D = Dγ²v²/(γ+1) + p(Xγ² − 1) keeps the thermal energy of
+cold gas.  The recovery solves Q(h) = (h/Γ)(2 + (2−Γ)h) + (Hh/(XW))² − d = 0 with
+d = e² − 1 − S² = ε(2 + ε) − S², ε = τ/D (no 1 − 1 cancellation), W = √(H² + S²); then
+γ = W/H, v* = S_n/W, n = D_hll/γ, p* = n h/X.
+
+Known weaknesses: the HLL state averages the whole fan (both star plateaus, the rarefaction and
+the contact), so for large jumps p* and v* are poor (strong blast 1000|0.01: p* ≈ 250 against 18.6;
+measured per published row in tests/test_riemann_approx.py).  For small jumps the error is
+second order (a contact jump does not change p or v to first order).  The lab-frame sums lose
+relative precision ∝ γ² (d is a fraction ~1/γ² of e²), like the primitive recovery itself.
+Receding pairs give a rarefied HLL state with a small positive p*, not p* = 0.
+"""
+import taichi as ti
+
+from . import register
+from ..con2prim import H_FLOOR_F32, H_FLOOR_F64
+from ._pair import _eps, _tiny, below_light, mirror_symmetric
+from .exact import _is_f64
+
+MAX_ITER = 40  # Newton with bisection fallback (typically 1-4 steps)
+TOL_F64, TOL_F32 = 1e-9, 1e-4  # relative Newton step (quadratic convergence: the result is at round-off)
+
+# indices of the side vector built by _side()
+_P, _V, _QP, _QM, _D, _M, _MT, _TAU = range(8)
+
+
+@ti.func
+def _side(n, p, vn, vt, gamma_ad):
+    """[p, v^n, λ+ − v^n, v^n − λ−, D, m_n, m_t, τ] of one state."""
+    eps = ti.static(_eps())
+    x = gamma_ad / (gamma_ad - 1.0)
+    omv = ti.max(1.0 - vn, 0.5 * eps)
+    opv = ti.max(1.0 + vn, 0.5 * eps)
+    w2 = omv * opv  # 1 − (v^n)²
+    g = w2 - vt * vt  # 1/γ²
+    v2 = vn * vn + vt * vt
+    if g < eps * w2:  # |v| rounded to 1: keep a consistent state at the largest γ we allow
+        g = eps * w2
+        v2 = 1.0 - g
+    nh = n + x * p
+    cs2 = gamma_ad * p / nh
+    cg = cs2 * g
+    r = ti.sqrt(cg / (cg + (1.0 - cs2) * w2))
+    lor = 1.0 / ti.sqrt(g)
+    d = n * lor
+    return ti.Vector([p, vn, r * w2 / (1.0 + vn * r), r * w2 / (1.0 - vn * r), d,
+                      nh * vn / g, nh * vt / g, d * lor * lor * v2 / (lor + 1.0) + p * (x / g - 1.0)])
+
+
+@ti.func
+def _thermal(s2, d, gamma_ad):
+    """h = H − 1 ≥ H_FLOOR of the state with |S|² = s2 and e² − 1 − S² = d (con2prim's Q(h))."""
+    ulp = ti.static(2.0**-53 if _is_f64() else 2.0**-24)
+    tol = ti.static(TOL_F64 if _is_f64() else TOL_F32)
+    g = gamma_ad
+    x2 = (g / (g - 1.0)) ** 2
+    h = 0.0
+    if d > 0.0:
+        slack = 16.0 * ulp
+        lo = g * d / (1.0 + ti.sqrt(1.0 + d)) * (1.0 - slack)  # root of Q at γ = 1
+        hi = g * d / (1.0 + ti.sqrt(1.0 + g * (2.0 - g) * d)) * (1.0 + slack)  # at γ = ∞
+        e2 = 1.0 + d + s2
+        a = (2.0 - g) / g + (1.0 + d) / (x2 * e2)  # h² coefficient with 1/γ² ≈ 1 − S²/e²
+        h = d / (1.0 / g + ti.sqrt(1.0 / (g * g) + a * d))
+        q_noise = 4.0 * ulp * e2
+        for _ in range(MAX_ITER):
+            big_h = 1.0 + h
+            c = big_h * h / (big_h * big_h + s2)
+            q = h / g * (2.0 + (2.0 - g) * h) + big_h * h * c / x2 - d
+            dq = 2.0 / g * (1.0 + (2.0 - g) * h) + 2.0 * c / x2 * (big_h + h - c * big_h)
+            if q > 0.0:
+                hi = h
+            else:
+                lo = h
+            h_new = h - q / dq
+            done = False
+            if lo <= h_new and h_new <= hi:
+                done = ti.abs(h_new - h) <= tol * h_new or ti.abs(q) <= q_noise
+            elif ti.abs(q) <= q_noise:
+                h_new = h
+                done = True
+            else:
+                h_new = 0.5 * (lo + hi)
+            h = h_new
+            if done:
+                break
+    return ti.max(h, ti.static(H_FLOOR_F64 if _is_f64() else H_FLOOR_F32))
+
+
+@ti.func
+def core(n_l, p_l, vn_l, vt_l, n_r, p_r, vn_r, vt_r, gamma_ad):
+    """HLL-state (p, v^n) without the canonical orientation (module docstring)."""
+    tiny = ti.static(_tiny())
+    sl = _side(n_l, p_l, vn_l, vt_l, gamma_ad)
+    sr = _side(n_r, p_r, vn_r, vt_r, gamma_ad)
+    q_r = ti.max(sr[_QP], sl[_QP] + (sl[_V] - sr[_V]))  # λ_R − v^n_R ≥ 0
+    q_l = ti.max(sl[_QM], sr[_QM] + (sl[_V] - sr[_V]))  # v^n_L − λ_L ≥ 0
+    width = q_r + q_l + (sr[_V] - sl[_V])  # λ_R − λ_L
+    sd = sr[_D] * q_r + sl[_D] * q_l
+    p_star = 0.5 * (p_l + p_r)
+    v_star = 0.5 * (vn_l + vn_r)
+    if sd > tiny and width > 0.0:  # else both sides are cold and co-moving (no fan)
+        s_n = (sr[_M] * q_r + sl[_M] * q_l + (p_l - p_r)) / sd
+        s_t = (sr[_MT] * q_r + sl[_MT] * q_l) / sd
+        ee = (sr[_TAU] * q_r + sl[_TAU] * q_l + (p_l * vn_l - p_r * vn_r)) / sd  # e − 1
+        s2 = s_n * s_n + s_t * s_t
+        h = _thermal(s2, ee * (2.0 + ee) - s2, gamma_ad)
+        big_h = 1.0 + h
+        w = ti.sqrt(big_h * big_h + s2)  # γH
+        n = sd / width * big_h / w  # D_hll / γ
+        p_star = n * h * (gamma_ad - 1.0) / gamma_ad
+        v_star = s_n / w
+    return p_star, below_light(v_star)
+
+
+solve = register("hlle")(mirror_symmetric(core, "HLL-state pressure and normal velocity (p*, v*), left = j, right = i."))
