@@ -6,8 +6,10 @@ update → boundary post-step hooks.  ``step()`` advances once; ``run()`` loops 
 """
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
+import time
 
 import numpy as np
 
@@ -154,32 +156,61 @@ class Simulation:
                            f"particle {int(fields['pid'])}: {desc}")
 
     def step(self, dt_max: float | None = None) -> float:
-        s, hy = self.state, self.hydro
-        self._bin()
-        hy.smoothing_length(s.n_total)
-        self._refresh_ghosts()
-        self._redilate()  # h changed: the widest kernel per cell must follow
-        hy.density(s.n_total)
-        self._check(hy.primitives(s.n_total))
-        s.backup()  # a verified state: what a fault in a later step is reported from
-        self._good = (self.time, self.step_count, self.dt)
-        self._refresh_ghosts()
-        dt = hy.timestep(s.n_total)
+        s, hy, t = self.state, self.hydro, self._timer
+        with t("bin"):
+            self._bin()
+        with t("smoothing_length"):
+            hy.smoothing_length(s.n_total)
+            self._refresh_ghosts()
+            self._redilate()  # h changed: the widest kernel per cell must follow
+        with t("density"):
+            hy.density(s.n_total)
+        with t("primitives"):
+            self._check(hy.primitives(s.n_total))
+            s.backup()  # a verified state: what a fault in a later step is reported from
+            self._good = (self.time, self.step_count, self.dt)
+            self._refresh_ghosts()
+        with t("timestep"):
+            dt = hy.timestep(s.n_total)
         if not math.isfinite(dt) or dt <= 0.0:
             raise PhysicsError(f"time step {dt} at step {self.step_count}, t={self.time:.6g}")
         if dt_max is not None:
             dt = min(dt, dt_max)
-        hy.gradients(s.n_real)
-        for b in self.boundaries:
-            b.refresh_gradients(self)
-        hy.forces(s.n_total, dt)
-        hy.update(s.n_total, dt)
-        for b in self.boundaries:
-            b.after_step(self, dt)
+        with t("gradients"):
+            hy.gradients(s.n_real)
+            for b in self.boundaries:
+                b.refresh_gradients(self)
+        with t("forces"):
+            hy.forces(s.n_total, dt)
+        with t("update"):
+            hy.update(s.n_total, dt)
+            for b in self.boundaries:
+                b.after_step(self, dt)
         self.time += dt
         self.step_count += 1
         self.dt = dt
         return dt
+
+    # ---- profiling ------------------------------------------------------------------------------
+    timings: dict | None = None  # pass name -> list of seconds, when profiling
+
+    def profile(self, on: bool = True):
+        """Record the wall time of every pass of :meth:`step` into ``self.timings`` (each pass is
+        synchronised with the device, so this slows a GPU run a little)."""
+        self.timings = {} if on else None
+
+    @contextlib.contextmanager
+    def _timed(self, name):
+        import taichi as ti
+
+        ti.sync()
+        t0 = time.perf_counter()
+        yield
+        ti.sync()
+        self.timings.setdefault(name, []).append(time.perf_counter() - t0)
+
+    def _timer(self, name):
+        return self._timed(name) if self.timings is not None else contextlib.nullcontext()
 
     def finish_primitives(self):
         """Recompute h, V, N and primitives at the current positions (for output)."""

@@ -296,9 +296,10 @@ def _odd_tanh(y):
 def solve_iter(n_l, p_l, vn_l, vt_l, n_r, p_r, vn_r, vt_r, gamma_ad):
     """:func:`solve` without the canonical orientation, also returning the number of evaluations.
 
-    One loop evaluates both wave curves at x_next, in this order: x = ln p_min (which side of
-    p_min the root lies); x = −∞ if p* < p_min (vacuum test); the two-rarefaction estimate;
-    then Newton steps.  A single call site per side keeps the inlined code small.
+    One loop evaluates both wave curves at x_next, in this order: the two-rarefaction estimate
+    if it lies above p_min (when the root lies above it, neither p_min nor the vacuum needs a
+    test); else x = ln p_min (which side of p_min the root lies); x = −∞ if p* < p_min (vacuum
+    test); the two-rarefaction estimate; then Newton steps.  A single call site per side keeps the inlined code small.
     """
     tol = ti.static(TOL_F64 if _is_f64() else TOL_F32)
     max_iter = ti.static(MAX_ITER_F64 if _is_f64() else MAX_ITER_F32)
@@ -316,6 +317,22 @@ def solve_iter(n_l, p_l, vn_l, vt_l, n_r, p_r, vn_r, vt_r, gamma_ad):
     du_l, d_l, du_r, d_r = 0.0, 0.0, 0.0, 0.0
     x_next = x_min
     first, probe, try_guess, vacuum = True, False, True, False
+    # two-rarefaction estimate with the cold-gas law φ ∝ p^κ, κ = 1/(2X) (cf. Toro's TRRS)
+    kappa = 0.5 * (gamma_ad - 1.0) / gamma_ad
+    big_phi = sl[_PHI] + sr[_PHI] - 0.5 * ti.sqrt(gamma_ad - 1.0) * s0
+    psi = (sl[_PHI] * ti.exp(-kappa * (sl[_LNP] - x_min)) + sr[_PHI] * ti.exp(-kappa * (sr[_LNP] - x_min)))
+    guess = x_min
+    guess_ok = big_phi > 0.0 and psi > 0.0
+    if guess_ok:
+        guess = ti.min(x_min + (ti.log(big_phi) - ti.log(psi)) / kappa, x_max + MAX_NEWTON_STEP)
+    # a guess above p_min is evaluated first and Newton goes on from it: the p_min evaluation is
+    # saved (weak waves take 2 evaluations, not 3); should an iterate fall below p_min, the
+    # vacuum test S(−∞) ≥ 0 is made before it is evaluated
+    vac_checked = False  # set once S(−∞) has been evaluated
+    pending = 2.0 * _FAR  # a Newton iterate waiting for the vacuum test
+    if guess_ok and guess > x_min + tol * (1.0 + ti.abs(x_min)) and guess < hi:
+        try_guess, first = False, False
+        x_next = guess
     step = 1.0  # step doubling while the bracket is open below
     dx = 0.0
     v_star = 0.0
@@ -327,10 +344,15 @@ def solve_iter(n_l, p_l, vn_l, vt_l, n_r, p_r, vn_r, vt_r, gamma_ad):
         newton = True
         if probe:  # S(−∞) ≥ 0: the vacuum fronts separate
             probe = False
+            vac_checked = True
             if s0 + (a + b) >= 0.0:
                 vacuum = True
                 v_star = _odd_tanh(0.5 * ((sr[_U] + b) - (sl[_U] + a)))
                 break
+            if pending < _FAR:  # no vacuum: go on to the Newton iterate that asked for the test
+                x_next = pending
+                pending = 2.0 * _FAR
+                newton = False
         else:
             x = x_next
             du_l, d_l, du_r, d_r = a, da, b, db
@@ -345,17 +367,10 @@ def solve_iter(n_l, p_l, vn_l, vt_l, n_r, p_r, vn_r, vt_r, gamma_ad):
                     x_next = -_FAR
                     newton = False
         if newton and try_guess:
-            # two-rarefaction estimate with the cold-gas law φ ∝ p^κ, κ = 1/(2X) (cf. Toro's TRRS)
             try_guess = False
-            kappa = 0.5 * (gamma_ad - 1.0) / gamma_ad
-            big_phi = sl[_PHI] + sr[_PHI] - 0.5 * ti.sqrt(gamma_ad - 1.0) * s0
-            psi = (sl[_PHI] * ti.exp(-kappa * (sl[_LNP] - x_min))
-                   + sr[_PHI] * ti.exp(-kappa * (sr[_LNP] - x_min)))
-            if big_phi > 0.0 and psi > 0.0:
-                guess = ti.min(x_min + (ti.log(big_phi) - ti.log(psi)) / kappa, x_max + MAX_NEWTON_STEP)
-                if guess > lo and guess < hi and ti.abs(guess - x) > tol * (1.0 + ti.abs(x)):
-                    x_next = guess
-                    newton = False
+            if guess_ok and guess > lo and guess < hi and ti.abs(guess - x) > tol * (1.0 + ti.abs(x)):
+                x_next = guess
+                newton = False
         if newton:
             s_x = s0 + (du_l + du_r)
             # S is known to round-off only: stop when it is zero to that precision
@@ -378,6 +393,10 @@ def solve_iter(n_l, p_l, vn_l, vt_l, n_r, p_r, vn_r, vt_r, gamma_ad):
             if ti.abs(dx) <= tol * (1.0 + ti.abs(x)):  # bracket collapsed
                 break
             x_next = x_new
+            if x_new < x_min and not vac_checked:  # below p_min (guess-first path): vacuum?
+                probe = True
+                pending = x_new
+                x_next = -_FAR
     p_star = 0.0
     if not vacuum:
         # the last (tiny) step is taken to first order, without another evaluation
