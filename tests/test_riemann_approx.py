@@ -261,6 +261,21 @@ def test_extremes_and_mirror_f64(ti_f64):
     _check_extremes_and_mirror(100_000)
 
 
+def _novt_equals_exact():
+    """exact_novt is the exact solver's own v^t = 0 path: identical output for v^t = 0 input."""
+    states = _extreme_states(np.random.default_rng(31), 20_000)
+    states = (*states[:3], np.zeros_like(states[3]), *states[4:7], np.zeros_like(states[7]))
+    p, v = riemann.solve(*states, GAMMA, solver="exact")
+    p_n, v_n = riemann.solve(*states, GAMMA, solver="exact_novt")
+    assert np.array_equal(p, p_n)
+    keep = np.abs(v) < 1.0  # exact may round |v*| to 1 in f32; exact_novt caps it below 1
+    assert np.array_equal(v[keep], v_n[keep]) and np.all(np.abs(v_n) < 1.0)
+
+
+def test_novt_equals_exact_f64(ti_f64):
+    _novt_equals_exact()
+
+
 # --- SPH ------------------------------------------------------------------------------------------
 
 # sod at 200 | 25 (frames = 2): L1 of n, p, v_x of each solver over the exact solver's run.
@@ -301,6 +316,10 @@ def test_sph_sod_each_solver():
 
 def test_extremes_and_mirror_f32(ti_f32):
     _check_extremes_and_mirror(100_000)
+
+
+def test_novt_equals_exact_f32(ti_f32):
+    _novt_equals_exact()
 
 
 def test_f32_moderate_pairs(ti_f32):
