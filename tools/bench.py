@@ -37,8 +37,10 @@ def overrides_for(case: str) -> tuple[str, dict]:
     return name, over
 
 
-def bench_case(case, precision, arch, steps, repeat, warmup=2):
+def bench_case(case, precision, arch, steps, repeat, warmup=2, extra=None):
+    """Time ``repeat`` × ``steps`` steps of one case; ``extra`` holds further scene/numerics overrides."""
     name, over = overrides_for(case)
+    over = {**over, **(extra or {})}
     plan = runner.prepare(name, {**over, "precision": precision, "arch": arch})
     backend.init(plan.numerics.arch, plan.numerics.precision)
     t0 = time.perf_counter()
@@ -51,19 +53,20 @@ def bench_case(case, precision, arch, steps, repeat, warmup=2):
         sim.step()
     ti.sync()
     warm_s = time.perf_counter() - t0
-    walls = []
+    walls, cpus = [], []
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         for _ in range(steps):
             sim.step()
         ti.sync()
         walls.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
     med = statistics.median(walls)
     return {"case": case, "scene": name, "overrides": over, "precision": precision, "arch": backend.current().arch,
             "particles": n_fluid, "ghost_and_frozen": sim.state.n_total - n_fluid, "steps": steps,
-            "repeat": repeat, "wall_seconds": walls, "setup_seconds": setup_s, "warmup_seconds": warm_s,
+            "repeat": repeat, "wall_seconds": walls, "cpu_seconds": cpus, "setup_seconds": setup_s, "warmup_seconds": warm_s,
             "particle_steps_per_second": n_fluid * steps / med, "ns_per_particle_step": 1e9 * med / (n_fluid * steps),
-            "pairs_per_particle": sim.hydro.n_pairs / max(sim.state.n_real, 1)}
+            "pairs_per_particle": sim.hydro.n_pairs / max(sim.state.n_real, 1), "dt": sim.dt}
 
 
 def main():
