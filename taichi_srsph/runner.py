@@ -369,7 +369,7 @@ def execute(plan: Plan) -> Result:
         sim.finish_primitives()
     except PhysicsError as err:
         status, message = "failed", str(err)
-        if plan.out is not None and sim.restore_last_good():
+        if sim.restore_last_good() and plan.out is not None:
             # the last verified state, one step before the fault, for inspection (and restart)
             try:
                 outputs.snapshot(extra_header={"Status": "last good state before a fault"})

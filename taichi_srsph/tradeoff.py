@@ -5,8 +5,8 @@
 
 Every combination of the ``--vary`` values is run as its own ``scene`` subprocess (so a crash or
 a precision switch cannot leak into the next run).  Each row records the error against the
-scene's exact solution (``diagnostics.l1`` of a 1D Riemann scene: relative L1 errors of n, P, vˣ,
-vᵗ), the run time, the particle-steps per second and the status.  Rows go to
+scene's exact solution (``diagnostics.l1`` of a 1D Riemann scene: volume-weighted L1 errors
+Σ V|f − f_exact| / Σ V of n, P, vˣ, vᵗ, in the units of each field), the run time, the particle-steps per second and the status.  Rows go to
 ``DIR/tradeoff.csv`` and ``DIR/tradeoff.json`` as they finish; a second call with the same
 ``--out`` skips the rows already there, so an interrupted study resumes.  ``DIR/tradeoff.png``
 plots error against run time on log axes, one marker per configuration, with the Pareto front
@@ -20,7 +20,8 @@ Keys: any scene or numerics parameter, plus two shorthands:
 
 Run time is ``steady_step_seconds × steps`` from the run's summary: the first step, which
 compiles the kernels, is replaced by a steady one, so that the study compares the schemes and not
-the JIT.  ``--metric`` picks the error: ``l1`` (mean of the non-trivial L1 entries, default),
+the JIT.  ``--metric`` picks the error: ``l1`` (mean of the non-zero L1 entries, default; on one scene a
+fixed mixture, so it ranks configurations consistently),
 ``l1.n``, ``l1.p``, ``l1.vx``, ``l1.vt``, or any dotted numeric path of the scene's diagnostics.
 """
 from __future__ import annotations
@@ -48,7 +49,7 @@ def add_arguments(sp):
     sp.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
                     help="a parameter fixed for every run")
     sp.add_argument("--out", default=None, help="output directory (default runs/tradeoff_SCENE)")
-    sp.add_argument("--metric", default="l1", help="error measure (default: mean relative L1)")
+    sp.add_argument("--metric", default="l1", help="error measure (default: mean of the L1 errors)")
     sp.add_argument("--quiet", action="store_true")
 
 

@@ -18,7 +18,8 @@ run; a run that hits it is "stopped", which says it was still stable when the bu
 Each row: status (completed / stopped at the budget / failed with the fault message / refused),
 the largest Lorentz factor reached, the energy drift (Σνe; the 1D tubes' frozen end buffers
 exchange a little energy with the fluid, so this is a stability indicator, not a conservation
-test), the L1 errors and star-plateau errors against the exact solution.  Rows already in the
+test), the volume-weighted L1 errors (absolute, in the units of each field) and the relative
+errors of the star-plateau medians against the exact solution.  Rows already in the
 output file are kept (resumable).  ``--table`` prints the Markdown table for the README.
 """
 import argparse
@@ -42,13 +43,14 @@ def v_of_gamma(g: float) -> float:
 def cases():
     for g in (10.0, 1e2, 1e3, 1e4, 1e5):
         yield "ultra", f"ultra_shock γ={g:g}", "ultra_shock", {"vx_l": v_of_gamma(g), "n_left": 100, "n_right": 100}
-    tube = {"n_left": 400, "n_right": 400, "equal_nu": False, "t_end": 0.3}
+    tube = {"n_left": 400, "n_right": 400, "equal_nu": False, "t_end": 0.2}
     for k in (2, 4, 6, 8, 10):
         yield "pressure", f"p_l/p_r = 1e{k}", "riemann1d", {**tube, "n_l": 1.0, "n_r": 1.0, "p_l": 1e3, "p_r": 10.0 ** (3 - k)}
     for k in (2, 4, 6):
         yield "density", f"n_l/n_r = 1e{k}", "riemann1d", {**tube, "n_l": 1.0, "n_r": 10.0 ** -k, "p_l": 1.0, "p_r": 0.1}
     yield "density", "p 1e10 & n 1e6", "riemann1d", {**tube, "n_l": 1.0, "n_r": 1e-6, "p_l": 1e3, "p_r": 1e-7}
-    yield "tangential", "v_t = 0.999 both sides", "tangential", {"vt_l": 0.999, "vt_r": 0.999, "n_left": 400, "n_right": 400}
+    yield "tangential", "v_t = 0.999 both sides", "tangential", {"vt_l": 0.999, "vt_r": 0.999, "n_left": 400, "n_right": 400,
+                                                                 "t_end": 1.0}
     for h0 in (3.0, 10.0, 100.0):
         yield "vacuum", f"vacuum1d H0={h0:g}", "vacuum1d", {"H0": h0, "gamma_ad": 4.0 / 3.0, "particles": 400}
     for g in (10.0, 30.0, 100.0, 300.0, 1e3):
@@ -112,7 +114,7 @@ def con2prim_table():
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", default="docs/results/extremes.json")
-    ap.add_argument("--budget", type=float, default=150.0, help="wall seconds per run")
+    ap.add_argument("--budget", type=float, default=600.0, help="wall seconds per run")
     ap.add_argument("--only", default="", help="comma-separated groups")
     ap.add_argument("--table", action="store_true", help="print the README table from --out and exit")
     args = ap.parse_args()
