@@ -45,6 +45,13 @@ relative precision ∝ γ² (d is a fraction ~1/γ² of e²), like the primitive
 f32 an HLL state with γ ≳ 10³ (test 4 at v_L = 0.999999999, rounded to γ ≈ 2900) lands on the
 h floor (p* ≈ 1e-8 against 6.6 in f64).
 Receding pairs give a rarefied HLL state with a small positive p*, not p* = 0.
+
+**Not robust in SPH for strong jumps with tangential flow**: the tangential blast (KIS25 §4.5,
+v^t = 0.9 | 0.9, p_L/p_R = 1e5) fails at step 18 at every resolution tried (200, 400, 1600 per
+side: the first right-hand particles reach e < 0).  The HLL pressure there is 285 against the
+exact 0.90, so those particles gain momentum p* at a work rate p* v* with v* = 0.15 far below
+their own speed.  Taking v* = λ* (HLLC) with this p* fails the same way (step 23); the HLLC p*
+with either velocity completes.  Sod and the standard blast wave run fine (docs/results/solvers.json).
 """
 import taichi as ti
 
