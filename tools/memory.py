@@ -1,0 +1,195 @@
+"""Bytes per particle: Taichi fields owned by a Simulation, and the measured peak RSS, as JSON.
+
+    python tools/memory.py [--scene jet2d] [--sizes 10000,100000,1000000] [--precisions f32,f64]
+                           [--out docs/results/memory.json]
+
+For each size and precision a child process (one per row, so that peaks do not mix) initialises
+Taichi on the CPU, builds the scene's Simulation and takes one step (the pair list is allocated in
+the first force pass), then reports
+
+* ``fields``: every Taichi field reachable from ``sim.state`` (ParticleState), ``sim.grid`` (Grid),
+  ``sim.hydro`` (Hydro: per-particle pair counts/offsets and the pair list ``pj, pc, pv``) and the
+  boundary hooks, with shape, dtype and bytes; totals per owner, per real particle and per slot
+  (capacity = real particles + ghost slots);
+* ``rss``: VmHWM (peak resident set) and VmRSS from /proc/self/status after ``ti.init`` + imports,
+  after building the Simulation, and after the first step; the increase over the post-init value is
+  what the run costs beyond the interpreter, Taichi runtime and LLVM.
+
+The marginal cost per particle is the slope of the peak RSS between sizes, which removes the
+size-independent part (JIT-compiled kernels, LLVM, Python objects).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import subprocess
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+
+
+def proc_status() -> dict:
+    """VmHWM and VmRSS of this process in bytes."""
+    out = {}
+    with open("/proc/self/status") as fh:
+        for line in fh:
+            key, _, val = line.partition(":")
+            if key in ("VmHWM", "VmRSS"):
+                out[key] = int(val.split()[0]) * 1024
+    return out
+
+
+def field_bytes(owner) -> list[dict]:
+    """Taichi fields among ``owner``'s attributes: name, shape, dtype, element count, bytes."""
+    import numpy as np
+    from taichi.lang.field import ScalarField
+    from taichi.lang.matrix import MatrixField
+    from taichi.lang.util import to_numpy_type
+
+    kinds = (ScalarField, MatrixField)
+    found, seen = [], set()
+
+    def visit(name, val, depth=0):
+        if isinstance(val, kinds):
+            if id(val) not in seen:
+                seen.add(id(val))
+                found.append((name, val))
+        elif isinstance(val, dict) and depth < 3:
+            for k, v in val.items():
+                visit(f"{name}[{k}]", v, depth + 1)
+        elif isinstance(val, (list, tuple)) and depth < 3:
+            for k, v in enumerate(val):
+                visit(f"{name}[{k}]", v, depth + 1)
+
+    attrs = sorted(vars(owner).items())
+    for name, val in attrs:  # direct attributes first, so shared fields get their own names
+        if isinstance(val, kinds):
+            visit(name, val)
+    for name, val in attrs:  # then named containers (reorder and backup buffers)
+        if isinstance(val, dict):
+            visit(name, val)
+    for name, val in attrs:  # lists and tuples last (e.g. (field, buffer) pairs: deduplicated)
+        visit(name, val)
+    rows = []
+    for name, val in found:
+        shape = tuple(val.shape)
+        comps = 1
+        if isinstance(val, MatrixField):
+            comps = val.n * (val.m if val.ndim == 2 else 1)
+        item = np.dtype(to_numpy_type(val.dtype)).itemsize
+        count = int(np.prod(shape)) if shape else 1
+        rows.append({"name": name, "shape": list(shape), "components": comps, "dtype": str(val.dtype),
+                     "bytes": count * comps * item})
+    return rows
+
+
+def child(scene, n, precision):
+    sys.path.insert(0, ROOT)
+    sys.path.insert(0, HERE)
+    import bench
+    import taichi as ti
+
+    from taichi_srsph import backend, runner
+    from taichi_srsph.simulation import Simulation
+    from taichi_srsph.state import FLUID
+
+    name, over = bench.overrides_for(f"{scene}:{n}")
+    plan = runner.prepare(name, {**over, "precision": precision, "arch": "cpu"})
+    backend.init("cpu", precision)
+    rss = {"after_init": proc_status()}
+    t0 = time.perf_counter()
+    setup = plan.scene.build(plan.params)
+    rss["after_setup_arrays"] = proc_status()
+    sim = Simulation(setup, plan.numerics, plan.scene.gamma_ad(plan.params))
+    ti.sync()
+    build_s = time.perf_counter() - t0
+    rss["after_build"] = proc_status()
+    t0 = time.perf_counter()
+    sim.step()
+    ti.sync()
+    step_s = time.perf_counter() - t0
+    rss["after_first_step"] = proc_status()
+    n_fluid = int((setup.kind == FLUID).sum())
+    n_real = sim.state.n_real
+    owners = {"ParticleState": sim.state, "Grid": sim.grid, "Hydro": sim.hydro}
+    for k, b in enumerate(sim.boundaries):
+        owners[f"boundary{k}:{type(b).__name__}"] = b
+    fields = {k: field_bytes(v) for k, v in owners.items()}
+    totals = {k: sum(r["bytes"] for r in v) for k, v in fields.items()}
+    total = sum(totals.values())
+    base = rss["after_init"]["VmHWM"]
+    return {"scene": scene, "requested": n, "precision": precision, "fluid_particles": n_fluid,
+            "real_particles": n_real, "capacity": sim.state.capacity, "total_slots_last_step": sim.state.n_total,
+            "max_cells": sim.grid.max_cells, "pairs": sim.hydro.n_pairs, "pair_capacity": sim.hydro.pair_capacity,
+            "fields": fields, "field_bytes_by_owner": totals, "field_bytes_total": total,
+            "field_bytes_per_real_particle": total / n_real,
+            "field_bytes_per_real_particle_by_owner": {k: v / n_real for k, v in totals.items()},
+            "rss": rss, "peak_rss_increase_bytes": rss["after_first_step"]["VmHWM"] - base,
+            "peak_rss_increase_build_bytes": rss["after_build"]["VmHWM"] - base,
+            "peak_rss_increase_per_real_particle": (rss["after_first_step"]["VmHWM"] - base) / n_real,
+            "build_seconds": build_s, "first_step_seconds": step_s}
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--scene", default="jet2d")
+    ap.add_argument("--sizes", default="10000,100000,1000000")
+    ap.add_argument("--precisions", default="f32,f64")
+    ap.add_argument("--timeout", type=float, default=1800.0)
+    ap.add_argument("--out", default=os.path.join(ROOT, "docs/results/memory.json"))
+    ap.add_argument("--child", default=None, help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.child:
+        row = child(*json.loads(args.child))
+        print("RESULT " + json.dumps(row), flush=True)
+        return
+    rows = []
+    for prec in args.precisions.split(","):
+        for n in [int(float(s)) for s in args.sizes.split(",")]:
+            cmd = [sys.executable, os.path.abspath(__file__), "--child", json.dumps([args.scene, n, prec])]
+            env = {**os.environ, "TI_SKIP_VERSION_CHECK": "ON", "PYTHONPATH": ROOT}
+            try:
+                p = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=args.timeout)
+                lines = [ln for ln in p.stdout.splitlines() if ln.startswith("RESULT ")]
+                row = json.loads(lines[-1][7:]) if lines else {
+                    "requested": n, "precision": prec, "error": f"exit {p.returncode}: {p.stderr[-2000:]}"}
+            except subprocess.TimeoutExpired:
+                row = {"requested": n, "precision": prec, "error": f"timed out after {args.timeout:.0f} s"}
+            rows.append(row)
+            if "error" in row:
+                print(f"{prec} {n}: ERROR {row['error']}", flush=True)
+                continue
+            o = row["field_bytes_per_real_particle_by_owner"]
+            print(f"{prec} {row['real_particles']:8d} real ({row['capacity']} slots): fields "
+                  f"{row['field_bytes_per_real_particle']:6.0f} B/particle (state {o['ParticleState']:.0f}, "
+                  f"grid {o['Grid']:.0f}, hydro {o['Hydro']:.0f}); peak RSS +"
+                  f"{row['peak_rss_increase_bytes'] / 2**20:7.1f} MiB = "
+                  f"{row['peak_rss_increase_per_real_particle']:6.0f} B/particle", flush=True)
+    # marginal peak-RSS cost per particle between consecutive sizes
+    marginal = []
+    for prec in args.precisions.split(","):
+        ok = sorted((r for r in rows if r.get("precision") == prec and "error" not in r),
+                    key=lambda r: r["real_particles"])
+        for a, b in zip(ok, ok[1:]):
+            d = (b["rss"]["after_first_step"]["VmHWM"] - a["rss"]["after_first_step"]["VmHWM"]) / (
+                b["real_particles"] - a["real_particles"])
+            marginal.append({"precision": prec, "from": a["real_particles"], "to": b["real_particles"],
+                             "peak_rss_bytes_per_particle": d,
+                             "field_bytes_per_particle": (b["field_bytes_total"] - a["field_bytes_total"]) / (
+                                 b["real_particles"] - a["real_particles"])})
+            print(f"{prec} marginal {a['real_particles']} -> {b['real_particles']}: peak RSS {d:6.0f} B/particle, "
+                  f"fields {marginal[-1]['field_bytes_per_particle']:6.0f} B/particle")
+    meta = {"machine": platform.processor() or platform.machine(), "cpus": os.cpu_count(),
+            "date": time.strftime("%Y-%m-%d %H:%M"), "python": platform.python_version()}
+    os.makedirs(os.path.dirname(args.out) or ".", exist_ok=True)
+    with open(args.out, "w") as fh:
+        json.dump({"meta": meta, "rows": rows, "marginal": marginal}, fh, indent=1)
+    print(f"saved {args.out}")
+
+
+if __name__ == "__main__":
+    main()
