@@ -18,7 +18,9 @@ periodic images in y and frozen buffer columns beyond both x ends (not counted a
 (``EulerIntegrator`` + ``GSPHStep``), ghosts from a ``DomainManager`` (periodic in y, mirror in x).
 The fluid particles sit on *exactly the same* triangular lattices as ours (ρ = 1 | 0.125,
 p = 1 | 0.1, Γ = 5/3, equal masses: spacing ratio √8, domain [-0.5, 0.5] × [0, 0.1]); the time step
-is fixed at 0.3 · dx_l / c_l, which is close to the CFL step our code takes.
+is fixed at 0.3 · dx_l / c_l (0.58× the CFL step our code takes from h; the step size does not
+change the cost of a step).  Neighbours: PySPH ≈ 60 per particle (ordered, radius 3 · 1.5 dx), ours
+≈ 54 (27 unordered pairs, radius 3√2 h).
 
 Both sides evaluate the same chain per step: neighbour search, h from the volume, kernel-sum
 density, EOS / primitives, gradients, one Riemann problem per pair and the pair forces, update.
