@@ -24,6 +24,9 @@ from .kernel import CUTOFF
 from .state import FLUID, GHOST
 
 INF = 1e30
+# "finite" test inside kernels: a literal is compiled in the default float type, and f32(1e30)
+# exceeds the f64 1e30 stored in the fields, so never compare against INF itself
+FINITE = 0.5 * INF
 
 
 class BoundaryError(RuntimeError):
@@ -106,7 +109,7 @@ class ImageBoundary:
                 d = (ti.cast(xi, ti.f64) - self.q[k, s]).dot(mm)
                 if d < 0.0 or d >= ti.min(r, self.depth[k]):
                     ok = False
-        if self.L[k] < INF:
+        if self.L[k] < FINITE:
             t = (ti.cast(xi, ti.f64) - self.q[k, 2]).dot(self.m[k, 2])
             if t < 0.0 or t > self.L[k]:
                 ok = False
@@ -233,7 +236,7 @@ class Periodic(ImageBoundary):
         for i in range(n):
             for a in ti.static(range(self.dim)):
                 span = self.wrap_span[None][a]
-                if span < INF:
+                if span < FINITE:
                     lo = self.wrap_lo[None][a]
                     x = ti.cast(s.x[i][a], ti.f64)
                     if x < lo:

@@ -146,3 +146,14 @@ def test_khi_growth_theory():
         assert round(tests2d.khi_growth_theory(p), 3) == tau
     # layers at ±0.95: beyond the critical shear the vortex sheet has no growing mode
     assert math.isinf(tests2d.khi_growth_theory(scene.resolve({"shear": 1.9})))
+
+
+def test_periodic_wrap_in_f32_keeps_particles_in_the_box(ti_f32):
+    """Regression: the 'axis not periodic' test compared an f64 field with the f32-rounded
+    literal 1e30 (f32(1e30) > 1e30), so in f32 the non-periodic axis was wrapped too."""
+    from taichi_srsph import runner
+
+    r = runner.run_scene("sod2d", {"particles": 1500, "t_end": 0.05, "frames": 2})
+    assert r.summary["status"] == "completed", r.summary["message"]
+    x = r.state["x"]
+    assert np.all(np.abs(x[:, 0]) < 0.6) and np.all((x[:, 1] >= 0.0) & (x[:, 1] < 1.0))
