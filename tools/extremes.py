@@ -13,7 +13,8 @@ run; a run that hits it is "stopped", which says it was still stable when the bu
 * ``vacuum``   — ``vacuum1d`` with H₀ = 3, 10, 100 (Γ = 4/3) against the analytic fan;
 * ``con2prim`` — primitive recovery round trips for γ = 1 … 10⁶, hot and cold, f64 and f32;
 * ``f32``      — the same shock and pressure-ratio problems in f32 (the f32 refusal is lifted
-  here, to find where f32 stops working: the limit that ``runner.F32_MAX_LORENTZ`` enforces).
+  here, to find where f32 stops working: the limit that ``runner.F32_MAX_LORENTZ`` enforces),
+  and one row with the guard on, as a user runs it (refused).
 
 Each row: status (completed / stopped at the budget / failed with the fault message / refused),
 the largest Lorentz factor reached, the energy drift (Σνe; the 1D tubes' frozen end buffers
@@ -56,6 +57,9 @@ def cases():
     for g in (10.0, 30.0, 100.0, 300.0, 1e3):
         yield "f32", f"f32 ultra_shock γ={g:g}", "ultra_shock", {"vx_l": v_of_gamma(g), "n_left": 100, "n_right": 100,
                                                               "precision": "f32"}
+    # as a user would run it: the f32 guard stays on
+    yield "f32", "f32 ultra_shock γ=1e5 (guard on)", "ultra_shock", {"vx_l": v_of_gamma(1e5), "n_left": 100,
+                                                                     "n_right": 100, "precision": "f32", "guard": True}
     for k in (2, 4, 6, 8, 10):
         yield "f32", f"f32 p_l/p_r = 1e{k}", "riemann1d", {**tube, "n_l": 1.0, "n_r": 1.0, "p_l": 1e3,
                                                           "p_r": 10.0 ** (3 - k), "precision": "f32"}
@@ -63,8 +67,11 @@ def cases():
 
 def run_case(scene, over, budget):
     t0 = time.perf_counter()
+    over = dict(over)
+    guard = over.pop("guard", False)
     saved = runner.F32_MAX_LORENTZ
-    runner.F32_MAX_LORENTZ = math.inf  # the suite looks for the f32 limit itself
+    if not guard:
+        runner.F32_MAX_LORENTZ = math.inf  # the suite looks for the f32 limit itself
     try:
         r = runner.run_scene(scene, {**over, "max_wall": budget, "snapshots": 0, "frames": 2})
     except ConfigError as err:
@@ -161,7 +168,8 @@ def table(data) -> str:
         l1 = r.get("l1") or {}
         pe = r.get("plateau_errors") or {}
         star = " / ".join(_fmt((pe.get(s) or {}).get("p")) for s in ("left", "right")) if pe else "–"
-        status = r["status"] if r["status"] != "failed" else "failed: " + (r.get("message") or "")[:60]
+        status = r["status"] if r["status"] not in ("failed", "refused") else \
+            f"{r['status']}: " + (r.get("message") or "")[:72]
         tr = f"{_fmt(r.get('time'), '.3g')} / {_fmt(r.get('t_end'), '.3g')}" if r["status"] != "refused" else "–"
         lines.append(f"| {label} | {status} | {tr} | {_fmt(r.get('max_lorentz'), '.4g')} | "
                      f"{_fmt(r.get('energy_drift'))} | {_fmt(l1.get('n'))} / {_fmt(l1.get('p'))} / "
