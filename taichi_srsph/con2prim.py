@@ -73,17 +73,24 @@ def _prec() -> _Prec:
 @ti.func
 def solve_thermal(S2, e, gamma_ad):
     """h = H − 1 ≥ H_FLOOR from (|S|², e): safeguarded Newton on Q(h) = 0 (module docstring)."""
+    d = (e - 1.0) * (e + 1.0) - S2  # e² − 1 − S², > 0 for every physical state
+    return solve_thermal_d(S2, d, e * e, gamma_ad)
+
+
+@ti.func
+def solve_thermal_d(S2, d, e2, gamma_ad):
+    """:func:`solve_thermal` from d = e² − 1 − S² and e² given separately, for callers that
+    know d without cancellation (e.g. the HLLE pair solver, from e − 1)."""
     g = gamma_ad
     x2 = (g / (g - 1.0)) ** 2
-    d = (e - 1.0) * (e + 1.0) - S2  # e² − 1 − S², > 0 for every physical state
     h = 0.0
     if d > 0.0:
         slack = ti.static(16.0 * _prec().ulp)  # analytic bracket ends are exact only to round-off
         lo = g * d / (1.0 + ti.sqrt(1.0 + d)) * (1.0 - slack)  # root of Q at γ = 1
         hi = g * d / (1.0 + ti.sqrt(1.0 + g * (2.0 - g) * d)) * (1.0 + slack)  # at γ = ∞
-        a = (2.0 - g) / g + (1.0 + d) / (x2 * e * e)  # h² coefficient with 1/γ² = 1 − S²/e²
+        a = (2.0 - g) / g + (1.0 + d) / (x2 * e2)  # h² coefficient with 1/γ² = 1 − S²/e²
         h = d / (1.0 / g + ti.sqrt(1.0 / (g * g) + a * d))
-        q_noise = ti.static(4.0 * _prec().ulp) * e * e  # round-off level of Q
+        q_noise = ti.static(4.0 * _prec().ulp) * e2  # round-off level of Q
         for _ in range(_MAX_ITER):
             H = 1.0 + h
             c = H * h / (H * H + S2)  # Hh/W²

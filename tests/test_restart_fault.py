@@ -1,7 +1,6 @@
 """Restart from a snapshot (bitwise on cpu f64), refusal of impossible restarts, and fault
 handling: an unphysical particle stops the run with its description, the last verified state is
 written as a snapshot, and the exit status is non-zero."""
-import json
 
 import h5py
 import numpy as np

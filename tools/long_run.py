@@ -12,7 +12,6 @@ growth from the first sample after the first step to the end, and the peak RSS p
 """
 import argparse
 import json
-import math
 import os
 import subprocess
 import sys

@@ -56,12 +56,9 @@ with either velocity completes.  Sod and the standard blast wave run fine (docs/
 import taichi as ti
 
 from . import register
-from ..con2prim import H_FLOOR_F32, H_FLOOR_F64
+from .. import con2prim
 from ._pair import _eps, _tiny, below_light, mirror_symmetric
-from .exact import _is_f64
 
-MAX_ITER = 40  # Newton with bisection fallback (typically 1-4 steps)
-TOL_F64, TOL_F32 = 1e-9, 1e-4  # relative Newton step (quadratic convergence: the result is at round-off)
 
 # indices of the side vector built by _side()
 _P, _V, _QP, _QM, _D, _M, _MT, _TAU = range(8)
@@ -91,46 +88,6 @@ def _side(n, p, vn, vt, gamma_ad):
 
 
 @ti.func
-def _thermal(s2, d, gamma_ad):
-    """h = H − 1 ≥ H_FLOOR of the state with |S|² = s2 and e² − 1 − S² = d (con2prim's Q(h))."""
-    ulp = ti.static(2.0**-53 if _is_f64() else 2.0**-24)
-    tol = ti.static(TOL_F64 if _is_f64() else TOL_F32)
-    g = gamma_ad
-    x2 = (g / (g - 1.0)) ** 2
-    h = 0.0
-    if d > 0.0:
-        slack = 16.0 * ulp
-        lo = g * d / (1.0 + ti.sqrt(1.0 + d)) * (1.0 - slack)  # root of Q at γ = 1
-        hi = g * d / (1.0 + ti.sqrt(1.0 + g * (2.0 - g) * d)) * (1.0 + slack)  # at γ = ∞
-        e2 = 1.0 + d + s2
-        a = (2.0 - g) / g + (1.0 + d) / (x2 * e2)  # h² coefficient with 1/γ² ≈ 1 − S²/e²
-        h = d / (1.0 / g + ti.sqrt(1.0 / (g * g) + a * d))
-        q_noise = 4.0 * ulp * e2
-        for _ in range(MAX_ITER):
-            big_h = 1.0 + h
-            c = big_h * h / (big_h * big_h + s2)
-            q = h / g * (2.0 + (2.0 - g) * h) + big_h * h * c / x2 - d
-            dq = 2.0 / g * (1.0 + (2.0 - g) * h) + 2.0 * c / x2 * (big_h + h - c * big_h)
-            if q > 0.0:
-                hi = h
-            else:
-                lo = h
-            h_new = h - q / dq
-            done = False
-            if lo <= h_new and h_new <= hi:
-                done = ti.abs(h_new - h) <= tol * h_new or ti.abs(q) <= q_noise
-            elif ti.abs(q) <= q_noise:
-                h_new = h
-                done = True
-            else:
-                h_new = 0.5 * (lo + hi)
-            h = h_new
-            if done:
-                break
-    return ti.max(h, ti.static(H_FLOOR_F64 if _is_f64() else H_FLOOR_F32))
-
-
-@ti.func
 def core(n_l, p_l, vn_l, vt_l, n_r, p_r, vn_r, vt_r, gamma_ad):
     """HLL-state (p, v^n) without the canonical orientation (module docstring)."""
     tiny = ti.static(_tiny())
@@ -147,7 +104,8 @@ def core(n_l, p_l, vn_l, vt_l, n_r, p_r, vn_r, vt_r, gamma_ad):
         s_t = (sr[_MT] * q_r + sl[_MT] * q_l) / sd
         ee = (sr[_TAU] * q_r + sl[_TAU] * q_l + (p_l * vn_l - p_r * vn_r)) / sd  # e − 1
         s2 = s_n * s_n + s_t * s_t
-        h = _thermal(s2, ee * (2.0 + ee) - s2, gamma_ad)
+        d = ee * (2.0 + ee) - s2  # e² − 1 − S² without cancellation
+        h = con2prim.solve_thermal_d(s2, d, 1.0 + d + s2, gamma_ad)
         big_h = 1.0 + h
         w = ti.sqrt(big_h * big_h + s2)  # γH
         n = sd / width * big_h / w  # D_hll / γ
