@@ -234,8 +234,10 @@ def test_velocity_bound_message_does_not_contradict_itself(tmp_path):
     assert "<= 1" not in r.stderr, r.stderr  # 1 itself is refused, so the message must say < 1
 
 
-def test_sigterm_finishes_outputs(tmp_path):
-    """SIGTERM mid-run: exit 130, a playable movie, a final snapshot and summary 'interrupted'."""
+@pytest.mark.parametrize("signame", ["SIGTERM", "SIGINT"])
+def test_sigterm_finishes_outputs(tmp_path, signame):
+    """SIGTERM or SIGINT (Ctrl-C) mid-run: exit 130, a playable movie, a final snapshot and
+    summary 'interrupted'."""
     import signal
     import time
 
@@ -248,7 +250,7 @@ def test_sigterm_finishes_outputs(tmp_path):
     deadline = time.time() + 120
     while not (out / "snapshot_0001.h5").exists() and time.time() < deadline:  # t = t_end/5 reached
         time.sleep(0.1)
-    proc.send_signal(signal.SIGTERM)
+    proc.send_signal(getattr(signal, signame))
     assert proc.wait(timeout=120) == 130
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "interrupted"
