@@ -335,7 +335,7 @@ def execute(plan: Plan) -> Result:
         outputs.resume(plan.restart, plan.restart_index)
     outputs.totals0 = totals0
     steps0 = sim.step_count
-    first_step = 0.0
+    first_step = first_cpu = step_cpu = 0.0
     max_lorentz = 1.0  # largest γ seen (every 20 steps and at the end)
     n_fluid = int(np.sum(np.asarray(setup.kind) == FLUID))
     progress = _Progress(t_end, n_fluid, plan.quiet)
@@ -354,11 +354,12 @@ def execute(plan: Plan) -> Result:
                 break
             target = outputs.next_time(sim.time)
             target = t_end if target is None else min(target, t_end)
-            ts = _time.perf_counter()
+            ts, tc = _time.perf_counter(), _time.process_time()
             sim.step(dt_max=target - sim.time)
             step_wall += _time.perf_counter() - ts
+            step_cpu += _time.process_time() - tc
             if sim.step_count == steps0 + 1:
-                first_step = step_wall  # includes compiling the step's kernels
+                first_step, first_cpu = step_wall, step_cpu  # includes compiling the kernels
             if abs(sim.time - target) <= 1e-12 * t_end:
                 sim.time = target  # land on output times exactly
             outputs.due(sim.time)
@@ -407,6 +408,9 @@ def execute(plan: Plan) -> Result:
         # time per step after the first (which compiles the kernels): the speed a long run sees
         "steady_step_seconds": ((step_wall - first_step) / (sim.step_count - steps0 - 1)
                                 if sim.step_count - steps0 > 1 else None),
+        # the same in CPU seconds of this process (all threads): steadier on a shared machine
+        "steady_step_cpu_seconds": ((step_cpu - first_cpu) / (sim.step_count - steps0 - 1)
+                                    if sim.step_count - steps0 > 1 else None),
         "particle_steps_per_second": n_fluid * (sim.step_count - steps0) / step_wall if step_wall > 0 else None,
         "energy_drift": e_drift if energy_ok else None,
         "momentum_drift": m_drift if momentum_ok else None,

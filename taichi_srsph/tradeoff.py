@@ -20,9 +20,11 @@ Keys: any scene or numerics parameter, plus two shorthands:
 
 Run time is ``steady_step_seconds × steps`` from the run's summary: the first step, which
 compiles the kernels, is replaced by a steady one, so that the study compares the schemes and not
-the JIT.  ``--metric`` picks the error: ``l1`` (mean of the non-zero L1 entries, default; on one scene a
-fixed mixture, so it ranks configurations consistently),
-``l1.n``, ``l1.p``, ``l1.vx``, ``l1.vt``, or any dotted numeric path of the scene's diagnostics.
+the JIT; ``run_cpu_seconds`` is the same in CPU seconds of the run's process (all threads),
+the steadier measure when other jobs share the machine.  ``--metric`` picks the error: ``l1``
+(mean of the non-zero L1 entries, default; on one scene a fixed mixture, so it ranks
+configurations consistently), ``l1.n``, ``l1.p``, ``l1.vx``, ``l1.vt``, or any dotted numeric
+path of the scene's diagnostics.
 """
 from __future__ import annotations
 
@@ -38,7 +40,8 @@ from pathlib import Path
 from .config import ConfigError
 
 ORDER = {"1": {"recon": "first", "halfstep": "false"}, "2": {"recon": "muscl", "halfstep": "true"}}
-CSV_COLUMNS = ["key", "status", "error", "l1_n", "l1_p", "l1_vx", "l1_vt", "run_seconds", "wall_seconds",
+CSV_COLUMNS = ["key", "status", "error", "l1_n", "l1_p", "l1_vx", "l1_vt", "run_seconds", "run_cpu_seconds",
+               "wall_seconds",
                "steps", "particles", "particle_steps_per_second", "message"]
 
 
@@ -133,7 +136,9 @@ def _run_one(scene: str, over: dict, out: Path, metric: str) -> dict:
     run_s = steady * s["steps"] if steady else s.get("step_seconds")
     return {"status": s["status"], "message": s.get("message"), "error": metric_value(diag, metric),
             **{f"l1_{k}": l1.get(k) for k in ("n", "p", "vx", "vt")},
-            "run_seconds": run_s, "wall_seconds": wall, "steps": s["steps"], "particles": s["particles"],
+            "run_seconds": run_s, "wall_seconds": wall,
+            "run_cpu_seconds": (s["steady_step_cpu_seconds"] * s["steps"]
+                                if s.get("steady_step_cpu_seconds") else None), "steps": s["steps"], "particles": s["particles"],
             "particle_steps_per_second": (s["particles"] * s["steps"] / run_s) if run_s else None,
             "diagnostics": diag}
 
