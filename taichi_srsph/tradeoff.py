@@ -180,7 +180,7 @@ def plot(out: Path, scene: str, rows: list[dict], metric: str):
     good = [r for r in rows if r.get("error") is not None and r.get("run_seconds")]
     if not good:
         return None
-    fig, ax = plt.subplots(figsize=(8, 5.5), dpi=120)
+    fig, ax = plt.subplots(figsize=(11, 5.5), dpi=110)
     markers = "osD^v<>pP*Xh"
     for k, r in enumerate(good):
         ax.loglog(r["run_seconds"], r["error"], markers[k % len(markers)], ms=7, label=r["key"],
@@ -192,7 +192,7 @@ def plot(out: Path, scene: str, rows: list[dict], metric: str):
     ax.set_ylabel(f"error ({metric})")
     ax.set_title(f"{scene}: accuracy against cost")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7, loc="best", ncol=1 if len(good) < 12 else 2)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), ncol=1 if len(good) <= 20 else 2)
     fig.tight_layout()
     tmp = out / ".tradeoff.png.tmp.png"
     fig.savefig(tmp)
