@@ -91,6 +91,9 @@ def _scene(args):
     # SIGTERM ends a run like Ctrl-C: the movie is closed, a final snapshot and summary.json
     # (status "interrupted") are written
     signal.signal(signal.SIGTERM, _terminate)
+    # SIGINT too, explicitly: a shell starts background jobs with SIGINT ignored, and Python then
+    # keeps it ignored, so `kill -INT` would not stop the run
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     result = runner.execute(plan)
     s = result.summary
     if not args.quiet:
