@@ -18,10 +18,8 @@ that differ by round-off only); without it each run goes to the scene's t_end.  
 """
 from __future__ import annotations
 
-import json
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -82,22 +80,16 @@ def _bitwise(a: dict, b: dict) -> bool:
 
 
 def _run(scene, arch, precision, sets, steps, run_dir: Path, timeout):
-    cmd = [sys.executable, "-m", "taichi_srsph", "scene", scene, "--arch", arch, "--precision", precision,
-           "--out", str(run_dir), "--no-movie", "--quiet", "--set", "snapshots=0", "--set", "frames=2"]
-    for s in sets:
-        cmd += ["--set", s]
-    if steps is not None:
-        cmd += ["--set", f"max_steps={steps}"]
-    t0 = time.perf_counter()
+    from .subrun import run_scene_process
+
+    sets = list(sets) + ([f"max_steps={steps}"] if steps is not None else [])
     try:
-        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+        s, reason, wall = run_scene_process(scene, run_dir, sets, ["--arch", arch, "--precision", precision],
+                                            timeout=timeout)
     except subprocess.TimeoutExpired:
         return {"status": "timeout", "message": f"no result within {timeout:g} s"}
-    wall = time.perf_counter() - t0
-    try:
-        s = json.loads((run_dir / "summary.json").read_text())
-    except (OSError, ValueError):
-        return {"status": "error", "message": (proc.stderr.strip().splitlines() or ["no summary"])[-1]}
+    if s is None:
+        return {"status": "error", "message": reason}
     steady = s.get("steady_step_seconds")
     return {"status": s["status"], "message": s.get("message"), "steps": s["steps"], "time": s["time"],
             "particles": s["particles"], "process_seconds": wall, "step_seconds": steady,

@@ -32,7 +32,6 @@ import csv
 import itertools
 import json
 import os
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -118,18 +117,11 @@ def metric_value(diag: dict, metric: str):
 
 
 def _run_one(scene: str, over: dict, out: Path, metric: str) -> dict:
-    cmd = [sys.executable, "-m", "taichi_srsph", "scene", scene, "--out", str(out), "--no-movie", "--quiet",
-           "--set", "snapshots=0", "--set", "frames=2"]
-    for k, v in over.items():
-        cmd += ["--set", f"{k}={v}"]
-    t0 = time.perf_counter()
-    proc = subprocess.run(cmd, capture_output=True, text=True)
-    wall = time.perf_counter() - t0
-    try:
-        s = json.loads((out / "summary.json").read_text())
-    except (OSError, ValueError):
-        last = (proc.stderr.strip().splitlines() or ["no summary written"])[-1]
-        return {"status": "error", "message": last, "wall_seconds": wall}
+    from .subrun import run_scene_process
+
+    s, reason, wall = run_scene_process(scene, out, [f"{k}={v}" for k, v in over.items()])
+    if s is None:
+        return {"status": "error", "message": reason, "wall_seconds": wall}
     diag = s.get("diagnostics") or {}
     l1 = diag.get("l1") or {}
     steady = s.get("steady_step_seconds")

@@ -24,9 +24,11 @@ import argparse
 import json
 import os
 import platform
-import subprocess
 import sys
 import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from _child import emit, run_child  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
@@ -144,21 +146,12 @@ def main():
     ap.add_argument("--child", default=None, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.child:
-        row = child(*json.loads(args.child))
-        print("RESULT " + json.dumps(row), flush=True)
+        emit(child(*json.loads(args.child)))
         return
     rows = []
     for prec in args.precisions.split(","):
         for n in [int(float(s)) for s in args.sizes.split(",")]:
-            cmd = [sys.executable, os.path.abspath(__file__), "--child", json.dumps([args.scene, n, prec])]
-            env = {**os.environ, "TI_SKIP_VERSION_CHECK": "ON", "PYTHONPATH": ROOT}
-            try:
-                p = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=args.timeout)
-                lines = [ln for ln in p.stdout.splitlines() if ln.startswith("RESULT ")]
-                row = json.loads(lines[-1][7:]) if lines else {
-                    "requested": n, "precision": prec, "error": f"exit {p.returncode}: {p.stderr[-2000:]}"}
-            except subprocess.TimeoutExpired:
-                row = {"requested": n, "precision": prec, "error": f"timed out after {args.timeout:.0f} s"}
+            row = run_child(__file__, [args.scene, n, prec], args.timeout, requested=n, precision=prec)
             rows.append(row)
             if "error" in row:
                 print(f"{prec} {n}: ERROR {row['error']}", flush=True)

@@ -16,9 +16,11 @@ import argparse
 import json
 import os
 import platform
-import subprocess
 import sys
 import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from _child import emit, run_child  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
@@ -65,8 +67,7 @@ def main():
     ap.add_argument("--child", default=None, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.child:
-        row = child(*json.loads(args.child))
-        print("RESULT " + json.dumps(row), flush=True)
+        emit(child(*json.loads(args.child)))
         return
     sizes = [int(float(s)) for s in args.sizes.split(",")]
     plan = [tuple(int(v) for v in p.split("x")) for p in args.plan.split(",")]
@@ -75,17 +76,8 @@ def main():
         for k, n in enumerate(sizes):
             steps, repeat = plan[min(k, len(plan) - 1)]
             warmup = 1 if n >= 10 ** 6 else 2
-            cmd = [sys.executable, os.path.abspath(__file__), "--child",
-                   json.dumps([args.scene, n, prec, steps, repeat, warmup])]
-            env = {**os.environ, "TI_SKIP_VERSION_CHECK": "ON", "PYTHONPATH": ROOT}
             t0 = time.perf_counter()
-            try:
-                p = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=args.timeout)
-                lines = [ln for ln in p.stdout.splitlines() if ln.startswith("RESULT ")]
-                row = json.loads(lines[-1][7:]) if lines else {
-                    "requested": n, "precision": prec, "error": f"exit {p.returncode}: {p.stderr[-2000:]}"}
-            except subprocess.TimeoutExpired:
-                row = {"requested": n, "precision": prec, "error": f"timed out after {args.timeout:.0f} s"}
+            row = run_child(__file__, [args.scene, n, prec, steps, repeat, warmup], args.timeout, requested=n, precision=prec)
             row["process_seconds"] = time.perf_counter() - t0
             rows.append(row)
             if "error" in row:
