@@ -400,3 +400,14 @@ class Hydro:
         """(min h, max h) over the first ``count`` particles."""
         self._h_range(count)
         return float(self.red[None]), float(self.red2[None])
+
+    @ti.kernel
+    def _lorentz_max(self, count: ti.i32):
+        self.red2[None] = 0.0
+        for i in range(count):
+            ti.atomic_max(self.red2[None], self.s.lorentz[i])
+
+    def lorentz_max(self, count: int) -> float:
+        """Largest Lorentz factor over the first ``count`` particles (a device reduction)."""
+        self._lorentz_max(count)
+        return float(self.red2[None])

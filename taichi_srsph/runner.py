@@ -364,7 +364,7 @@ def execute(plan: Plan) -> Result:
                 sim.time = target  # land on output times exactly
             outputs.due(sim.time)
             if sim.step_count % 20 == 0:
-                lorentz_now = float(sim.state.lorentz.to_numpy()[: sim.state.n_real].max())
+                lorentz_now = sim.hydro.lorentz_max(sim.state.n_real)  # no host copy of the field
                 max_lorentz = max(max_lorentz, lorentz_now)
                 progress.update(sim.time, sim.step_count, lorentz_now)
         sim.finish_primitives()
