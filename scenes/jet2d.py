@@ -7,12 +7,23 @@ Geometry (2D, lengths in units where the reservoir width is ``width``):
     outside    the half-plane x > wall: empty (vacuum), bounded only by the wall's outer face.
 
 All walls are reflecting mirror-ghost walls (boundaries.Walls); beyond the outer face nothing is
-modelled — no particles, no outer boundary.  The reservoir is much larger than the aperture
-(default 10×), so the rarefaction that drains it spreads in 2D and the flow at the opening turns
-quasi-steady after a few aperture sound-crossing times and stays so until the rarefaction returns
-from the back wall (≈ 2·length/c_s0).  That is the measuring window: we chose a big reservoir over
-an inflow boundary because it needs no model of the stagnation state and keeps Σνe exactly
-conserved (static walls do no work).
+modelled — no particles, no outer boundary.  Pairs are not tested for line of sight: the wall
+must be thicker than the force cut-off 3√2 h, or gas lying along the outer face can act on the
+reservoir gas through it.  The default 0.08 is 5.7 h of the reservoir gas at 2×10⁴ particles
+(2.2 h at 3000); the expanded gas outside has larger h.
+
+Why a big reservoir and no inflow boundary: the reservoir is 10× wider than the aperture, so the
+rarefaction that drains it spreads in 2D and the flow at the opening turns quasi-steady after a
+few aperture sound-crossing times; it stays so until the rarefaction returns from the side walls
+(t ≈ 2·(width/2)/c_s0 ≈ 2.9).  It needs no model of the stagnation state and keeps Σνe exactly
+conserved (static walls do no work).  Its cost: while the 2D rarefaction drains the reservoir
+the stagnation state feeding the opening sags (unsteady Bernoulli, d(γH)/dt = ∂ₜP/N < 0) and
+recovers slowly — measured γH/H₀ near the opening 0.92 at t = 0.5, 0.98 at 1, 0.99 at 1.5 —
+which is why the default run lasts to t = 2 and the steady phase is its second half.
+
+The opening is the nozzle channel (width ``aperture``, length ``wall``): the state "at the
+opening" is flux-weighted over the whole channel; the entrance and exit planes and the sonic
+plane (where the flux-weighted Mach number crosses 1) are reported beside it.
 
 Analytic targets (method spec §8): the first gas out approaches the 1D vacuum limit
 γ_max = cosh y_max (3.779 for H₀ = 11/6, Γ = 5/3; 26.5 for H₀ = 3, Γ = 4/3); the steady outflow
@@ -110,29 +121,79 @@ def build(p) -> Setup:
                  box=((-L, T + p["view"]), (-0.5 * W, 0.5 * W)))
 
 
-def _opening(a, p, plane=None):
-    """Flux-weighted averages over particles crossing the plane x = ``plane`` (default: the
-    outer end of the nozzle, x = wall; x = 0 is its inner end) within the aperture."""
-    x, y = a["x"][:, 0], a["x"][:, 1]
-    h = a["h"]
-    plane = p["wall"] if plane is None else plane
-    sel = (np.abs(x - plane) < h) & (np.abs(y) < 0.5 * p["aperture"])
+def _flux_average(a, p, sel):
+    """Baryon-flux-weighted averages (weights νᵢ max(vˣᵢ, 0)/hᵢ: each particle's share of the flux
+    through a plane it straddles) of Mach γv/(γ_s c_s), γ, n/n₀, P/P₀ and γH/H₀ over ``sel``."""
     vx = a["vel"][sel, 0]
-    w = a["nu"][sel] * np.maximum(vx, 0.0) / h[sel]
-    if w.sum() <= 0:
+    w = a["nu"][sel] * np.maximum(vx, 0.0) / a["h"][sel]
+    if not sel.any() or w.sum() <= 0:
         return None
     lorentz, n, pr, cs = a["lorentz"][sel], a["n"][sel], a["p"][sel], a["cs"][sel]
     v = np.sqrt(np.sum(a["vel"][sel] ** 2, axis=1))
     mach = lorentz * v / (cs / np.sqrt(1.0 - cs ** 2))
     p0 = p["n0"] * (p["H0"] - 1.0) / X(p)
     avg = lambda q: float(np.sum(w * q) / np.sum(w))  # noqa: E731
-    return {"mach": avg(mach), "lorentz": avg(lorentz), "n_ratio": avg(n / p["n0"]),
-            "p_ratio": avg(pr / p0), "particles": int(sel.sum())}
+    return {"mach": avg(mach), "lorentz": avg(lorentz), "n_ratio": avg(n / p["n0"]), "p_ratio": avg(pr / p0),
+            "bernoulli": avg(lorentz * a["H"][sel] / p["H0"]), "particles": int(sel.sum())}
 
 
-def _axis_profile(a, p, bins=12):
+def _in_aperture(a, p):
+    return np.abs(a["x"][:, 1]) < 0.5 * p["aperture"]
+
+
+def _plane(a, p, plane):
+    """Flux-weighted state of the particles straddling the plane x = ``plane`` (|x − plane| < h)
+    within the aperture; x = 0 is the inner end of the nozzle channel, x = wall its outer end."""
+    return _flux_average(a, p, (np.abs(a["x"][:, 0] - plane) < a["h"]) & _in_aperture(a, p))
+
+
+def _channel(a, p):
+    """The opening: the flux-weighted state over the whole nozzle channel 0 ≤ x ≤ wall (the
+    aperture through a wall of finite thickness; in steady flow every cross-section carries
+    the same flux, so this is the mean of the plane averages along the channel)."""
+    x = a["x"][:, 0]
+    return _flux_average(a, p, (x >= 0.0) & (x <= p["wall"]) & _in_aperture(a, p))
+
+
+def _sonic(a, p, planes=9):
+    """Where along the channel the flux-weighted Mach number crosses 1 (linear interpolation
+    between ``planes`` equally spaced plane averages), and the state there; None if it does not."""
+    xs = np.linspace(0.0, p["wall"], planes)
+    rows = [_plane(a, p, x) for x in xs]
+    if any(r is None for r in rows):
+        return None
+    m = np.array([r["mach"] for r in rows])
+    k = np.where((m[:-1] < 1.0) & (m[1:] >= 1.0))[0]
+    if len(k) == 0:
+        return None
+    k = int(k[0])
+    f = (1.0 - m[k]) / (m[k + 1] - m[k])
+    out = {key: float((1 - f) * rows[k][key] + f * rows[k + 1][key])
+           for key in ("mach", "lorentz", "n_ratio", "p_ratio", "bernoulli")}
+    out["x_over_wall"] = float((xs[k] + f * (xs[k + 1] - xs[k])) / p["wall"])
+    return out
+
+
+def _stagnation(a, p):
+    """Median γH/H₀ of the reservoir gas a ≤ r ≤ 2a from the opening (a = aperture): the
+    stagnation state that feeds the nozzle, which sags while the 2D rarefaction drains the
+    reservoir (unsteady Bernoulli: d(γH)/dt = ∂ₜP/N < 0 there)."""
     x, y = a["x"][:, 0], a["x"][:, 1]
-    sel = (np.abs(y) < 0.25 * p["aperture"]) & (x > p["wall"])
+    r = np.hypot(x, y)
+    sel = (x < 0.0) & (r >= p["aperture"]) & (r <= 2.0 * p["aperture"])
+    if not sel.any():
+        return None
+    return float(np.median(a["lorentz"][sel] * a["H"][sel] / p["H0"]))
+
+
+def _axis(a, p):
+    """Particles on the jet axis (|y| < aperture/4) beyond the opening."""
+    return (np.abs(a["x"][:, 1]) < 0.25 * p["aperture"]) & (a["x"][:, 0] > p["wall"])
+
+
+def _axis_profile(a, p, bins=12, sel=None):
+    x = a["x"][:, 0]
+    sel = _axis(a, p) if sel is None else sel
     if sel.sum() < 3:
         return []
     edges = np.linspace(p["wall"], x[sel].max(), bins + 1)
@@ -147,48 +208,84 @@ def _axis_profile(a, p, bins=12):
     return out
 
 
+#: "cooled" gas on the axis: thermal part of the enthalpy below this (H − 1 < 0.1; H₀ − 1 = 0.83)
+COOLED_H = 1.1
+
+
+def _axis_steady(a, p, t, t_start):
+    """Axis gas that left the opening during the steady window: its exit time estimated as
+    t − (x − wall)/vˣ is ≥ t_start (the gas accelerates, so the true exit time is earlier and
+    the selection errs towards older gas).  Medians of γH/H₀, and γ where the gas has cooled."""
+    x, vx = a["x"][:, 0], a["vel"][:, 0]
+    sel = _axis(a, p) & (vx > 0)
+    sel &= t - (x - p["wall"]) / np.where(vx > 0, vx, 1.0) >= t_start
+    if sel.sum() < 3:
+        return None
+    bern = a["lorentz"] * a["H"] / p["H0"]
+    cooled = sel & (a["H"] < COOLED_H)
+    out = {"bernoulli": float(np.median(bern[sel])), "bernoulli_min": float(np.min(bern[sel])),
+           "particles": int(sel.sum()), "x_max": float(x[sel].max()), "profile": _axis_profile(a, p, 8, sel)}
+    if cooled.sum() >= 2:
+        out.update({"cooled_lorentz": float(np.median(a["lorentz"][cooled])), "cooled_particles": int(cooled.sum()),
+                    "cooled_H": float(np.median(a["H"][cooled]))})
+    return out
+
+
 def _ejecta(a, p):
     out_sel = a["x"][:, 0] > p["wall"]
     if not out_sel.any():
         return {"baryon_fraction_out": 0.0}
     lor, nu = a["lorentz"][out_sel], a["nu"][out_sel]
-    res = {"baryon_fraction_out": float(nu.sum() / a["nu"].sum()), "max_lorentz": float(lor.max())}
+    res = {"baryon_fraction_out": float(nu.sum() / a["nu"].sum()), "max_lorentz": float(lor.max()),
+           "particles_out": int(out_sel.sum())}
     for f in (1e-1, 1e-2, 1e-3):
         res[f"lorentz_fastest_{f:g}"] = diagnostics.lorentz_at_fraction(lor, nu, f)
     return res
 
 
+#: time-series keys of the nozzle state averaged over the steady window
+NOZZLE_KEYS = ("opening", "entrance", "exit", "sonic")
+
+
 def sample(sim, p, a):
     """One time-series row (called at every movie frame / diagnostics sample)."""
-    return {"t": sim.time, "opening": _opening(a, p), "opening_inner": _opening(a, p, 0.0),
+    return {"t": sim.time, "opening": _channel(a, p), "entrance": _plane(a, p, 0.0),
+            "exit": _plane(a, p, p["wall"]), "sonic": _sonic(a, p), "stagnation_bernoulli": _stagnation(a, p),
             "ejecta": _ejecta(a, p)}
 
 
 def diagnose(sim, p, a, series=None):
+    """Steady phase = the second half of the run (t ≥ t_end/2): by then the outflow at the
+    opening has settled (after a few aperture sound-crossing times) and the stagnation state
+    feeding it has recovered to within ~2 % of H₀ (it sags while the 2D rarefaction drains the
+    reservoir; measured γH/H₀ 0.92 at t = 0.5, 0.98 at 1, 0.99 at 1.5); the rarefaction returns
+    from the side walls only at t ≈ 2·(width/2)/c_s0 ≈ 2.9."""
     throat = throat_state(p["H0"], p["gamma_ad"])
+    t_start = 0.5 * sim.time
     out = {
         "exact": {"throat": throat, "lorentz_1d_vacuum_limit": diagnostics.vacuum_front_lorentz(p["H0"], p["gamma_ad"]),
                   "bernoulli_limit": p["H0"]},
         "final": sample(sim, p, a),
         "axis_profile": _axis_profile(a, p),
+        "axis_steady": _axis_steady(a, p, sim.time, t_start),
+        "opening_definition": ("flux-weighted over the nozzle channel 0 ≤ x ≤ wall, |y| < aperture/2 "
+                               "(weights ν max(vˣ, 0)/h); entrance/exit: particles within h of x = 0 / wall"),
     }
     if series:
-        # steady phase: the second half of the run (the outflow is quasi-steady after a few
-        # aperture sound-crossing times, ≈ 0.1–0.3)
-        for name in ("opening", "opening_inner"):
-            late = [r for r in series if r["t"] >= 0.5 * sim.time and r.get(name)]
-            if late:
-                st = {k: float(np.mean([r[name][k] for r in late])) for k in ("mach", "lorentz", "n_ratio", "p_ratio")}
-                st.update({"window": [late[0]["t"], late[-1]["t"]], "samples": len(late),
+        late = [r for r in series if r["t"] >= t_start]
+        for name in NOZZLE_KEYS:
+            rows = [r[name] for r in late if r.get(name)]
+            if rows:
+                keys = [k for k in ("mach", "lorentz", "n_ratio", "p_ratio", "bernoulli", "x_over_wall") if k in rows[0]]
+                st = {k: float(np.mean([r[k] for r in rows])) for k in keys}
+                st.update({"window": [t_start, late[-1]["t"]], "samples": len(rows),
                            "lorentz_relerr": abs(st["lorentz"] / throat["lorentz"] - 1),
                            "mach_relerr": abs(st["mach"] - 1.0)})
                 out["steady_" + name] = st
+        stag = [r["stagnation_bernoulli"] for r in late if r.get("stagnation_bernoulli")]
+        if stag:
+            out["steady_stagnation_bernoulli"] = float(np.mean(stag))
         out["series"] = series
-    prof = out["axis_profile"]
-    if prof:
-        far = prof[len(prof) // 2:]
-        out["axis_far"] = {"bernoulli": float(np.median([r["bernoulli"] for r in far])),
-                           "lorentz": float(np.median([r["lorentz"] for r in far]))}
     return out
 
 
@@ -221,8 +318,17 @@ def report(out, p, diag):
                           ("n_ratio", throat["n_ratio"], "n/n₀"), ("p_ratio", throat["p_ratio"], "P/P₀")):
         line, = ax.plot(t, [r["opening"][key] for r in series if r["opening"]], label=lab)
         ax.axhline(ref, color=line.get_color(), ls=":", lw=1)
-    ax.set_xlabel("t"); ax.set_title("flux-weighted state at the opening (dotted: steady throat)")
-    ax.legend(fontsize=8)
+    for name, ls in (("entrance", "--"), ("exit", "-.")):
+        te = [r["t"] for r in series if r.get(name)]
+        ax.plot(te, [r[name]["mach"] for r in series if r.get(name)], color="C0", ls=ls, lw=0.8,
+                label=f"Mach at the channel {name}")
+    ts = [r["t"] for r in series if r.get("stagnation_bernoulli")]
+    ax.plot(ts, [r["stagnation_bernoulli"] for r in series if r.get("stagnation_bernoulli")], color="k", lw=0.8,
+            label="reservoir γH/H₀ (a ≤ r ≤ 2a)")
+    if diag.get("steady_opening"):
+        ax.axvspan(*diag["steady_opening"]["window"], color="0.9", zorder=0)
+    ax.set_xlabel("t"); ax.set_title("flux-weighted state in the opening (dotted: steady throat)", fontsize=10)
+    ax.legend(fontsize=7)
     ax = axes[1]
     te = [r["t"] for r in series if "max_lorentz" in r["ejecta"]]
     for key, lab in (("max_lorentz", "max"), ("lorentz_fastest_0.001", "fastest 10⁻³"),
@@ -234,8 +340,12 @@ def report(out, p, diag):
     ax.legend(fontsize=8)
     ax = axes[2]
     prof = diag.get("axis_profile", [])
-    ax.plot([r["x"] for r in prof], [r["bernoulli"] for r in prof], "o-", label="γH/H₀")
-    ax.plot([r["x"] for r in prof], [r["lorentz"] for r in prof], "s-", label="γ")
+    ax.plot([r["x"] for r in prof], [r["bernoulli"] for r in prof], "o-", color="C0", label="γH/H₀")
+    ax.plot([r["x"] for r in prof], [r["lorentz"] for r in prof], "s-", color="C1", label="γ")
+    steady = (diag.get("axis_steady") or {}).get("profile", [])
+    if steady:
+        ax.plot([r["x"] for r in steady], [r["bernoulli"] for r in steady], "o", color="C0", ms=9, mfc="none",
+                label="γH/H₀, gas that left in the steady window")
     ax.axhline(1.0, color="k", ls=":", lw=1)
     ax.axhline(diag["exact"]["bernoulli_limit"], color="k", ls="--", lw=1)
     ax.set_xlabel("x (axis, beyond the opening)"); ax.set_title(f"axis at t = {diag['final']['t']:.3g}")
@@ -247,7 +357,7 @@ def report(out, p, diag):
 
 SCENES = [
     _scene("jet2d", "hot gas (H0 = 11/6, Γ = 5/3) escaping through an opening into vacuum", 11.0 / 6.0,
-           5.0 / 3.0, 1.0),
+           5.0 / 3.0, 2.0),
     _scene("jet2d_hot", "the same with H0 = 3, Γ = 4/3 (1D vacuum limit γ = 26.5, Bernoulli 3)", 3.0,
-           4.0 / 3.0, 1.0),
+           4.0 / 3.0, 2.0),
 ]

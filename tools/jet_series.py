@@ -4,8 +4,8 @@
                                [--t-end 1.0] [--out docs/results/jet_series.json]
 
 One row per (scene, particles) with the fastest-10⁻¹/10⁻²/10⁻³ and max γ of the outflow at
-t_end, the steady-phase flux-weighted state at the opening, the axis Bernoulli ratio, energy
-drift and cost; rows already in the output file are kept (the study resumes).
+t_end, the steady-phase flux-weighted state at the opening (channel, entrance, exit, sonic plane),
+the reservoir and axis Bernoulli ratios, energy drift and cost; rows already in the output file are kept (the study resumes).
 """
 import argparse
 import json
@@ -42,8 +42,9 @@ def main():
             rows[key] = {"key": key, "scene": scene, "particles": n, "status": s["status"], "steps": s["steps"],
                          "wall_seconds": s["wall_seconds"], "particle_steps_per_second": s["particle_steps_per_second"],
                          "energy_drift": s["energy_drift"], "final": d.get("final"), "exact": d.get("exact"),
-                         "steady_opening": d.get("steady_opening"), "axis_far": d.get("axis_far"),
-                         "axis_profile": d.get("axis_profile"), "series": d.get("series")}
+                         **{k: d.get(k) for k in ("steady_opening", "steady_entrance", "steady_exit", "steady_sonic",
+                                                  "steady_stagnation_bernoulli", "axis_steady", "axis_profile",
+                                                  "series")}}
             print(f"{key}: {s['status']} in {time.time() - t0:.0f} s", file=sys.stderr, flush=True)
             os.makedirs(os.path.dirname(args.out) or ".", exist_ok=True)
             with open(args.out + ".tmp", "w") as fh:
