@@ -155,11 +155,20 @@ def _channel(a, p):
     return _flux_average(a, p, (x >= 0.0) & (x <= p["wall"]) & _in_aperture(a, p))
 
 
-def _sonic(a, p, planes=9):
+#: equally spaced planes x = 0 … wall across the nozzle channel (entrance first, exit last)
+CHANNEL_PLANES = 9
+
+
+def _planes(a, p):
+    """(x, flux-weighted state) on the CHANNEL_PLANES planes across the channel."""
+    xs = np.linspace(0.0, p["wall"], CHANNEL_PLANES)
+    return xs, [_plane(a, p, x) for x in xs]
+
+
+def _sonic(planes, p):
     """Where along the channel the flux-weighted Mach number crosses 1 (linear interpolation
-    between ``planes`` equally spaced plane averages), and the state there; None if it does not."""
-    xs = np.linspace(0.0, p["wall"], planes)
-    rows = [_plane(a, p, x) for x in xs]
+    between the plane averages of :func:`_planes`), and the state there; None if it does not."""
+    xs, rows = planes
     if any(r is None for r in rows):
         return None
     m = np.array([r["mach"] for r in rows])
@@ -249,8 +258,9 @@ NOZZLE_KEYS = ("opening", "entrance", "exit", "sonic")
 
 def sample(sim, p, a):
     """One time-series row (called at every movie frame / diagnostics sample)."""
-    return {"t": sim.time, "opening": _channel(a, p), "entrance": _plane(a, p, 0.0),
-            "exit": _plane(a, p, p["wall"]), "sonic": _sonic(a, p), "stagnation_bernoulli": _stagnation(a, p),
+    planes = _planes(a, p)
+    return {"t": sim.time, "opening": _channel(a, p), "entrance": planes[1][0], "exit": planes[1][-1],
+            "sonic": _sonic(planes, p), "stagnation_bernoulli": _stagnation(a, p),
             "ejecta": _ejecta(a, p)}
 
 

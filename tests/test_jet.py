@@ -39,11 +39,13 @@ def test_sonic_plane_is_interpolated_along_the_channel():
     cs = 0.5
     u = mach * cs / np.sqrt(1.0 - cs ** 2)  # γv = M γ_s c_s
     v = u / np.sqrt(1.0 + u ** 2)
-    s = jet._sonic(_state(x, v, cs=cs, h=0.002), P)
+    a = _state(x, v, cs=cs, h=0.002)
+    s = jet._sonic(jet._planes(a, P), P)
     assert s["x_over_wall"] == pytest.approx(0.5, abs=0.02)
     assert s["mach"] == pytest.approx(1.0, abs=1e-12)
     # no crossing (all subsonic): None, not a made-up position
-    assert jet._sonic(_state(x, 0.5 * v, cs=cs, h=0.002), P) is None
+    slow = _state(x, 0.5 * v, cs=cs, h=0.002)
+    assert jet._sonic(jet._planes(slow, P), P) is None
 
 
 def test_small_jet_is_sonic_inside_the_nozzle():

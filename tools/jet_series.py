@@ -8,12 +8,14 @@ t_end, the steady-phase flux-weighted state at the opening (channel, entrance, e
 the reservoir and axis Bernoulli ratios, energy drift and cost; rows already in the output file are kept (the study resumes).
 """
 import argparse
-import json
 import os
 import sys
 import time
 
 from taichi_srsph import runner
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from _rows import load_rows, save_rows  # noqa: E402
 
 
 def main():
@@ -24,10 +26,7 @@ def main():
     ap.add_argument("--precision", default="f64")
     ap.add_argument("--out", default="docs/results/jet_series.json")
     args = ap.parse_args()
-    rows = {}
-    if os.path.exists(args.out):
-        with open(args.out) as fh:
-            rows = {r["key"]: r for r in json.load(fh)}
+    rows = load_rows(args.out)
     for scene in args.scenes.split(","):
         for n in map(int, args.particles.split(",")):
             key = f"{scene} particles={n} t_end={args.t_end} {args.precision}"
@@ -46,10 +45,7 @@ def main():
                                                   "steady_stagnation_bernoulli", "axis_steady", "axis_profile",
                                                   "series")}}
             print(f"{key}: {s['status']} in {time.time() - t0:.0f} s", file=sys.stderr, flush=True)
-            os.makedirs(os.path.dirname(args.out) or ".", exist_ok=True)
-            with open(args.out + ".tmp", "w") as fh:
-                json.dump(list(rows.values()), fh)
-            os.replace(args.out + ".tmp", args.out)
+            save_rows(args.out, rows)
 
 
 if __name__ == "__main__":

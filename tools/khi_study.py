@@ -10,7 +10,6 @@ states (no upwinding, so no Riemann-solver dissipation; not a usable scheme — 
 capturing).  Rows already in the output file are kept (the study resumes).
 """
 import argparse
-import json
 import os
 import sys
 import time
@@ -18,6 +17,9 @@ import time
 import taichi as ti
 
 from taichi_srsph import riemann, runner
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from _rows import load_rows, save_rows  # noqa: E402
 
 DEFAULT_VARIANTS = ("default,halfstep=false,recon=first,c_shock=0,interp=cubic,"
                     "riemann=central+halfstep=false")
@@ -43,10 +45,7 @@ def main():
     ap.add_argument("--variants", default=DEFAULT_VARIANTS)
     ap.add_argument("--out", default="docs/results/khi_study.json")
     args = ap.parse_args()
-    rows = {}
-    if os.path.exists(args.out):
-        with open(args.out) as fh:
-            rows = {r["key"]: r for r in json.load(fh)}
+    rows = load_rows(args.out)
     for variant in args.variants.split(","):
         key = f"khi2d particles={args.particles} t_end={args.t_end} {variant}"
         if key in rows:
@@ -61,10 +60,7 @@ def main():
                      "amplitude": [[r["t"], r["amplitude"]] for r in d.get("series", [])]}
         print(f"{key}: τ = {d.get('tau_measured')} (theory {d.get('tau_theory'):.3f}) in {time.time() - t0:.0f} s",
               file=sys.stderr, flush=True)
-        os.makedirs(os.path.dirname(args.out) or ".", exist_ok=True)
-        with open(args.out + ".tmp", "w") as fh:
-            json.dump(list(rows.values()), fh)
-        os.replace(args.out + ".tmp", args.out)
+        save_rows(args.out, rows)
 
 
 if __name__ == "__main__":

@@ -8,12 +8,14 @@ vacuum-front predictions).  ``--quick`` divides particle counts by 4 (a smoke ru
 in the output file are kept and skipped, so an interrupted study resumes.
 """
 import argparse
-import json
 import os
 import sys
 import time
 
 from taichi_srsph import runner
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from _rows import load_rows, save_rows  # noqa: E402
 
 V_LS = [0.9, 0.99, 0.999, 0.9999, 0.99999, 0.999999, 0.999999999]
 VTS = [0.0, 0.9, 0.99]
@@ -48,10 +50,7 @@ def main():
     ap.add_argument("--match", default="", help="only cases whose key contains this text")
     args = ap.parse_args()
     only = set(filter(None, args.only.split(",")))
-    rows = {}
-    if os.path.exists(args.out):
-        with open(args.out) as fh:
-            rows = {r["key"]: r for r in json.load(fh)}
+    rows = load_rows(args.out)
     extra = dict(s.split("=", 1) for s in args.sets)
     for scene, over in cases():
         if only and scene not in only:
@@ -78,10 +77,7 @@ def main():
                "diagnostics": s["diagnostics"]}
         rows[k] = row
         print(f"{k}: {s['status']} in {time.time() - t0:.0f} s", file=sys.stderr, flush=True)
-        os.makedirs(os.path.dirname(args.out) or ".", exist_ok=True)
-        with open(args.out + ".tmp", "w") as fh:
-            json.dump(list(rows.values()), fh, indent=1)
-        os.replace(args.out + ".tmp", args.out)
+        save_rows(args.out, rows, indent=1)
 
 
 if __name__ == "__main__":
