@@ -134,6 +134,7 @@ def diagnose(sim, p, a):
         return {"n": n, "p": pr, "vx": vx}
 
     out["plateaus"] = diagnostics.plateau_medians(xi, fields, windows, exact_at)
+    out["shocked"] = _shocked_medians(p, a, fields, star)
     out["max_lorentz"] = float(np.max(a["lorentz"]))
     # shell (right star region) peak density, reported for the blast waves
     if "right" in out["plateaus"]:
@@ -144,15 +145,59 @@ def diagnose(sim, p, a):
     return out
 
 
-def _scene(name, description, reference_text="", **defaults):
+def _shocked_medians(p, a, fields, star, trim: float = 0.15) -> dict:
+    """The shocked gas of each side whose wave is a shock, found by identity, not by position:
+    that side's particles (left: the first n_left + buffer rows) with P above √(P_side P*) (past the
+    middle of the jump), ordered in x with ``trim`` of them dropped at each end (the smeared
+    contact and shock front).  Medians of n, P, vˣ against the exact star state.  Unlike the ξ
+    windows of ``plateaus`` this does not depend on where the shell sits, so it measures the
+    ultra-relativistic shells of test 4, whose lab-frame width (V_s − v*)t is far below the
+    particle spacing of the unshocked gas they came from."""
+    out = {}
+    is_left = a["pid"] < p["n_left"] + p["buffer"]
+    x = a["x"][:, 0]
+    for side, mask, p_side, n_exact in (("left", is_left, p["p_l"], star.n_l_star),
+                                        ("right", ~is_left, p["p_r"], star.n_r_star)):
+        if not star.p_star > p_side:
+            continue
+        sel = np.flatnonzero(mask & (fields["p"] > math.sqrt(p_side * star.p_star)))
+        sel = sel[np.argsort(x[sel])]
+        k = int(trim * len(sel))
+        sel = sel[k:len(sel) - k]
+        entry = {"particles": int(len(sel))}
+        for q, exact_value in (("n", n_exact), ("p", star.p_star), ("vx", star.v_star)):
+            entry[q] = float(np.median(fields[q][sel])) if len(sel) else None
+            entry[q + "_exact"] = float(exact_value)
+            if entry[q] is not None:
+                entry[q + "_relerr"] = abs(entry[q] / exact_value - 1.0)
+        out[side] = entry
+    return out
+
+
+def _scene(name, description, reference_text="", numerics=None, **defaults):
     return Scene(name=name, description=description, dim=1, params=_params(**defaults), build=build,
-                 diagnostics=diagnose, exact=exact, reference=reference_text, validate=_validate)
+                 diagnostics=diagnose, exact=exact, reference=reference_text, validate=_validate,
+                 numerics=numerics or {})
 
 
 def _tangential_t_end(p):
     """'Until the shock reaches x = 0.2' (KIS25 §4.5): t = (0.2 − x0)/V_s of the right shock."""
     star = reference.star_state(*_states(p), p["gamma_ad"])
     return (0.2 - p["x0"]) / star.xi_r[0] if p["t_end"] is None else p["t_end"]
+
+
+def _ultra_x_min(p):
+    """Left end for test 4 unless given: 3× the length of left gas that the left shock sweeps by
+    t_end, (v_l − V_s,L) t_end, at most 0.5 from x0.  The left shock moves almost with the gas
+    (V_s,L = 0.99978 for v_l = 1 − 10⁻⁹), so on a tube of length 0.5 only 0.13 of a particle
+    spacing (at 1000 particles) would ever be shocked; the domain is not stated in KIS25."""
+    if p["x_min"] is None:
+        if max(p["vx_l"] ** 2 + p["vt_l"] ** 2, p["vx_r"] ** 2 + p["vt_r"] ** 2) >= 1.0:
+            p["x_min"] = p["x0"] - 0.5  # _validate refuses the states
+            return
+        star = reference.star_state(*_states(p), p["gamma_ad"])
+        swept = (p["vx_l"] - star.xi_l[0]) * p["t_end"] if star.p_star > p["p_l"] else 0.5
+        p["x_min"] = p["x0"] - min(0.5, max(3.0 * swept, 1e-9))
 
 
 SCENES = [
@@ -163,10 +208,18 @@ SCENES = [
            "KIS25 §4.2", n_l=10.0, p_l=40.0 / 3.0, n_r=1.0, p_r=1e-6, n_left=5000, n_right=500, t_end=0.4),
     _scene("strong_blast", "strong blast wave p_l/p_r = 1e5, KIS25 test 3 (900 | 900)", "KIS25 §4.3",
            n_l=1.0, p_l=1000.0, n_r=1.0, p_r=0.01, n_left=900, n_right=900, equal_nu=False, t_end=0.16),
+    # ultra_shock steps with the comoving Courant speed: the right shell is compressed by γ*n*/n_R
+    # (up to 2.8e4) in the lab frame and the lab criterion h/c_s would need ≈ 4e7 steps, while
+    # its Lagrangian stability bound is γ*² larger (README, ultra_shock); --set dt_frame=lab for
+    # the paper's criterion
     _scene("ultra_shock", "ultra-relativistic colliding flow, two shocks, KIS25 test 4 (1000 | 1000)",
-           "KIS25 §4.4", n_l=1.0, p_l=1.0, vx_l=0.999999999, n_r=1.0, p_r=1.0, n_left=1000,
-           n_right=1000, equal_nu=False, t_end=0.3),
+           "KIS25 §4.4", numerics={"dt_frame": "comoving"}, n_l=1.0, p_l=1.0, vx_l=0.999999999, n_r=1.0,
+           p_r=1.0, n_left=1000, n_right=1000, equal_nu=False, t_end=0.3),
 ]
+_ultra = SCENES[-1]
+_ultra.params["x_min"] = Param(None, float, "left end of the tube (default: 3× the left gas the left shock "
+                               "sweeps by t_end, at most x0 − 0.5)")
+SCENES[-1] = Scene(**{**_ultra.__dict__, "derive": _ultra_x_min})
 # tangential: t_end follows from the exact shock speed unless given
 _tan = _scene("tangential", "tangential-velocity blast (Pons+00 family), KIS25 test 5 (1600 | 1600)",
               "KIS25 §4.5", n_l=1.0, p_l=1000.0, n_r=1.0, p_r=0.01, vt_l=0.9, vt_r=0.9, n_left=1600,

@@ -4,6 +4,10 @@ relativistic Kelvin–Helmholtz instability (test 7).
 ``sod2d``: the 1D Sod states either side of x = 0 on equilateral triangular lattices (equal ν, so
 the spacing ratio is √(N_L/N_R) = √8), periodic in y, frozen buffers beyond both x ends; compared
 with the 1D exact solution as a function of x.  Paper resolution: ``particles=61554``.
+Scene default η = 1.2 (the paper: 1; ``--set eta=1`` restores it): the shock compresses the
+lattice by 1.93 in x only, and at η = 1 the Gaussian sum over a lattice then coarser in y than h
+aliases, raising the right plateau's P by 1.9 % at 61 554 particles; η = 1.2 brings every plateau
+within 0.2 % (README, sod2d).
 
 ``khi2d``: P = 1, n = 0.5, Γ = 5/3; v_x = ±shear/2 above/below y = 0, seed
 v_y = A₀ sin(2πx/λ) for |y| < 0.05 (A₀ = 1/40, λ = 1/3); periodic in x over [0, 1) (three
@@ -194,7 +198,8 @@ def _khi_diagnose(sim, p, a, series=None):
 SCENES = [
     Scene(name="sod2d", description="relativistic Sod tube on a 2D triangular lattice, KIS25 test 6", dim=2,
           params=SOD_PARAMS, build=_sod_build, diagnostics=_sod_diagnose, exact=None, reference="KIS25 §4.6",
-          validate=riemann1d._validate_xrange, movie={"field": "n", "log": False, "cmap": "viridis"}),
+          validate=riemann1d._validate_xrange, movie={"field": "n", "log": False, "cmap": "viridis"},
+          numerics={"eta": 1.2}),
     Scene(name="khi2d", description="relativistic Kelvin-Helmholtz instability, KIS25 test 7", dim=2,
           params=KHI_PARAMS, build=_khi_build, diagnostics=_khi_diagnose, reference="KIS25 §4.7",
           validate=_khi_validate, sample=_khi_sample,

@@ -88,12 +88,12 @@ def _scene(args):
         backend.resolve_arch(plan.numerics.arch)
     except backend.BackendUnavailable as err:
         raise ConfigError(str(err)) from None
-    # SIGTERM ends a run like Ctrl-C: the movie is closed, a final snapshot and summary.json
-    # (status "interrupted") are written
-    signal.signal(signal.SIGTERM, _terminate)
-    # SIGINT too, explicitly: a shell starts background jobs with SIGINT ignored, and Python then
+    # SIGTERM and SIGINT (Ctrl-C) end a run after its current step: the movie is closed, a final
+    # snapshot and summary.json (status "interrupted") are written; a second signal aborts at
+    # once.  SIGINT explicitly: a shell starts background jobs with SIGINT ignored, and Python then
     # keeps it ignored, so `kill -INT` would not stop the run
-    signal.signal(signal.SIGINT, signal.default_int_handler)
+    signal.signal(signal.SIGTERM, _terminate)
+    signal.signal(signal.SIGINT, _terminate)
     result = runner.execute(plan)
     s = result.summary
     if not args.quiet:
@@ -107,7 +107,11 @@ def _scene(args):
 
 
 def _terminate(signum, frame):
-    raise KeyboardInterrupt
+    """Stop between two steps (never inside a step or a file write); a second signal at once."""
+    from . import runner  # imported by the scene command before the handler is installed
+
+    if runner.request_stop():
+        raise KeyboardInterrupt
 
 
 def _lazy(module: str, attr: str):

@@ -94,7 +94,9 @@ NUMERICS = {
     "riemann": Param("exact", str, "pair Riemann solver (registry name)"),
     "interp": Param("linear", str, "V²_ij interpolation (KIS25 §2.4)", choices=("linear", "cubic", "mean")),
     "recon": Param("muscl", str, "pair-state reconstruction", choices=("muscl", "first")),
-    "halfstep": Param(True, bool, "I02 half-step shift ±c_sΔt/2 of MUSCL states (2nd order in time)"),
+    "halfstep": Param(True, bool, "advance the MUSCL states to t + Δt/2 (2nd order in time)"),
+    "predictor": Param("hancock", str, "how halfstep advances the states: I02 shift ±c_sΔt/2 of the sampling "
+                       "point, or hancock (Lagrangian SR rates from the gradients)", choices=("shift", "hancock")),
     "switch": Param("compression", str, "sign of the C_shock monotonicity switch (method spec §3.4)",
                     choices=("compression", "expansion", "both")),
     "interface": Param("midpoint", str, "interface position for MUSCL states", choices=("midpoint", "sstar")),
@@ -105,7 +107,9 @@ NUMERICS = {
     "c_cd": Param(1.0, float, "C_cd of the pressure-ratio switch", lo=0.0, open_lo=True),
     "h_iterations": Param(50, int, "maximum smoothing-length iterations at t = 0", lo=1, hi=1000),
     "h_cap": Param(4.0, float, "cap on h in units of the largest initial h (free edges)", lo=1.0),
-    "dt_signal": Param(False, bool, "also limit Δt by pair approach speeds (not in KIS25)"),
+    "dt_signal": Param(False, bool, "also limit Δt by the particle speed |v| (not in KIS25)"),
+    "dt_frame": Param("lab", str, "Courant speed: lab = c_s (KIS25); comoving = sound speed relative to "
+                      "the particle + neighbour approach speed (1D only)", choices=("lab", "comoving")),
     "precision": Param("f64", str, "floating-point precision", choices=("f32", "f64")),
     "arch": Param("cpu", str, "Taichi backend", choices=("cpu", "cuda", "vulkan", "auto")),
 }
@@ -119,6 +123,7 @@ class Numerics:
     interp: str = "linear"
     recon: str = "muscl"
     halfstep: bool = True
+    predictor: str = "hancock"
     switch: str = "compression"
     interface: str = "midpoint"
     cfl: float = 0.3
@@ -129,6 +134,7 @@ class Numerics:
     h_iterations: int = 50
     h_cap: float = 4.0
     dt_signal: bool = False
+    dt_frame: str = "lab"
     precision: str = "f64"
     arch: str = "cpu"
 

@@ -26,6 +26,48 @@ R_DENS = kernel.CUTOFF["density"]
 R_FORCE = kernel.CUTOFF["force"]
 
 
+def lagrangian_rates(n, w, c2, D, gp, v, ev):
+    """(dn/dt, dP/dt, ev·dv/dt) along a fluid element's path (d/dt = ∂t + v·∇), from the local
+    gradients: SR Euler in primitive form, with w = nH, c² = c_s², D = ∇·v, g = v·∇P:
+
+        dP/dt = −c² (w D − g/γ²)/(1 − v²c²)          (entropy: dP/dt = Γ(P/n) dn/dt)
+        dn/dt = −n (D − g/(wγ²))/(1 − v²c²)          (baryons: d(γn)/dt = −γn D)
+        w γ² dv/dt = −∇P − v (dP/dt − g)             (momentum, with ∂t P = dP/dt − g)
+
+    The MUSCL–Hancock predictor in Lagrangian form (``predictor=hancock``): it vanishes for a
+    steady shear (D = 0, ∇P = 0), where a shift of the sampling point (I02) treats every slope as
+    a sound wave.  Plain arithmetic and ``.dot``: used by the Taichi kernels (as ``_rates``) and
+    by the NumPy tests alike."""
+    g = v.dot(gp)
+    v2 = v.dot(v)
+    g2 = g * (1.0 - v2)  # g/γ²
+    den = 1.0 - v2 * c2
+    pdot = -c2 * (w * D - g2) / den
+    ndot = -n * (D - g2 / w) / den
+    udot = -(ev.dot(gp) + ev.dot(v) * (pdot - g)) * (1.0 - v2) / w
+    return ndot, pdot, udot
+
+
+_rates = ti.func(lagrangian_rates)
+
+
+def comoving_sound_speed(vx, vt2, one_m_v2, cs):
+    """max± |λ± − vˣ|: the lab-frame speed of sound relative to a fluid element moving at (vˣ, vᵗ)
+    along x (1D), from the characteristic speeds (Pons+00; spec §3.3)
+
+        λ± = [vˣ(1 − c²) ± c R]/(1 − v²c²),  R = √((1 − v²)(1 − vₓ² − vₜ²c²)),
+        λ± − vˣ = c (±R − vˣ c (1 − v²))/(1 − v²c²),
+
+    written with 1 − v² = 1/γ² so that it keeps its digits as v → 1.  At rest it is c; it falls as
+    c/(γ²(1 ∓ vc)) for fast flow: time dilation and length contraction of the element, which is
+    what bounds an explicit Lagrangian step (Δt ∝ γ² h/c instead of h/c)."""
+    R = (one_m_v2 * (one_m_v2 + vt2 * (1.0 - cs * cs))) ** 0.5
+    return cs * (R + abs(vx) * cs * one_m_v2) / (1.0 - cs * cs + cs * cs * one_m_v2)
+
+
+_comoving_cs = ti.func(comoving_sound_speed)
+
+
 @ti.data_oriented
 class Hydro:
     def __init__(self, state, grid, numerics, gamma_ad: float, solver):
@@ -114,15 +156,39 @@ class Hydro:
     # ---- time step (KIS25 §5) ---------------------------------------------------------------------
     @ti.kernel
     def timestep(self, count: ti.i32) -> ti.f64:
-        """Δt = C_CFL minᵢ hᵢ/c_s,ᵢ over fluid particles (optionally also pair approach speeds)."""
+        """Δt = C_CFL minᵢ hᵢ/sᵢ over fluid particles.  ``dt_frame=lab`` (KIS25 §5): sᵢ = c_s,ᵢ
+        (``dt_signal``: at least |vᵢ|).  ``dt_frame=comoving`` (1D): sᵢ = the speed of sound
+        relative to the particle, max± |λ± − vˣ| (:func:`comoving_sound_speed`), plus the fastest
+        approach of a neighbour within 3hᵢ, maxⱼ eᵢⱼ·(vⱼ − vᵢ)."""
         self.red[None] = 1e30
         for i in range(count):
             if self.s.kind[i] == FLUID:
                 sig = self.s.cs[i]
+                if ti.static(self.num.dt_frame == "comoving"):
+                    sig = _comoving_cs(self.s.vel[i][0], self.s.vel[i].dot(self.s.vel[i]) - self.s.vel[i][0] ** 2,
+                                       1.0 / self.s.lorentz[i] ** 2, self.s.cs[i]) + self.approach_speed(i)
                 if ti.static(self.num.dt_signal):
                     sig = ti.max(sig, ti.sqrt(self.s.vel[i].dot(self.s.vel[i])))
                 ti.atomic_min(self.red[None], self.s.h[i] / ti.max(sig, 1e-30))
         return ti.cast(self.num.cfl * self.red[None], ti.f64)
+
+    @ti.func
+    def approach_speed(self, i):
+        """maxⱼ (vⱼ − vᵢ)·(xᵢ − xⱼ)/|xᵢ − xⱼ| ≥ 0 over neighbours within 3hᵢ: how fast the
+        nearest gas closes in on particle i in the lab frame."""
+        out = 0.0
+        rc2 = (R_DENS * self.s.h[i]) ** 2
+        lo, hi = self.g.stencil(self.s.x[i], R_DENS * self.s.h[i])
+        for c in ti.grouped(ti.ndrange(*[(lo[d], hi[d] + 1) for d in ti.static(range(self.dim))])):
+            a, b = self.g.cell_range(c)
+            for k in range(a, b):
+                j = self.g.order[k]
+                r = self.s.x[i] - self.s.x[j]
+                r2 = r.dot(r)
+                if r2 < rc2 and j != i:
+                    dv = ti.Vector([self.s.vel[j][d] - self.s.vel[i][d] for d in range(self.dim)])
+                    out = ti.max(out, dv.dot(r) / ti.sqrt(r2))
+        return out
 
     # ---- gradients for MUSCL (method spec §3.4 item 4) -------------------------------------
     @ti.kernel
@@ -227,20 +293,26 @@ class Hydro:
                     sstar = 0.0
                 shift_i = sstar - 0.5 * ds
                 shift_j = sstar + 0.5 * ds
-                if ti.static(self.num.halfstep):  # I02 domain-of-dependence shift
+                if ti.static(self.num.halfstep and self.num.predictor == "shift"):
+                    # I02 domain-of-dependence shift
                     shift_i += 0.5 * self.s.cs[i] * dt
                     shift_j -= 0.5 * self.s.cs[j] * dt
                 dn_i, dn_j = self.s.grad_n[i].dot(e), self.s.grad_n[j].dot(e)
                 dp_i, dp_j = self.s.grad_p[i].dot(e), self.s.grad_p[j].dot(e)
                 du_i = ev.dot(self.s.grad_v[i] @ e)
                 du_j = ev.dot(self.s.grad_v[j] @ e)
+                # Hancock predictor: + ½Δt × the Lagrangian rate of each particle's state
+                tn_i, tp_i, tu_i, tn_j, tp_j, tu_j = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+                if ti.static(self.num.halfstep and self.num.predictor == "hancock"):
+                    tn_i, tp_i, tu_i = self.lagrangian_rates(i, ev, 0.5 * dt)
+                    tn_j, tp_j, tu_j = self.lagrangian_rates(j, ev, 0.5 * dt)
                 # I02 limiter: no reconstruction of a variable whose two slopes disagree in sign
-                nr = self.limited(n_r, n_l, dn_i, dn_j, shift_i)
-                nl = self.limited(n_l, n_r, dn_j, dn_i, shift_j)
-                pr = self.limited(p_r, p_l, dp_i, dp_j, shift_i)
-                pl = self.limited(p_l, p_r, dp_j, dp_i, shift_j)
-                ur = self.limited(u_r, u_l, du_i, du_j, shift_i)
-                ul = self.limited(u_l, u_r, du_j, du_i, shift_j)
+                nr = self.limited(n_r, n_l, dn_i, dn_j, shift_i, tn_i)
+                nl = self.limited(n_l, n_r, dn_j, dn_i, shift_j, tn_j)
+                pr = self.limited(p_r, p_l, dp_i, dp_j, shift_i, tp_i)
+                pl = self.limited(p_l, p_r, dp_j, dp_i, shift_j, tp_j)
+                ur = self.limited(u_r, u_l, du_i, du_j, shift_i, tu_i)
+                ul = self.limited(u_l, u_r, du_j, du_i, shift_j, tu_j)
                 # SR safety: positive n, P and subluminal states, else first order
                 if nr > 0.0 and nl > 0.0 and pr > 0.0 and pl > 0.0 and \
                         ur * ur + vt_i * vt_i < 1.0 and ul * ul + vt_j * vt_j < 1.0:
@@ -251,13 +323,26 @@ class Hydro:
         return p_star * v2 * K, v_star
 
     @ti.func
-    def limited(self, f_own, f_other, d_own, d_other, shift):
-        """f_own + d_own·shift, with the I02 sign check and bounded by the two particle values."""
-        out = f_own
+    def limited(self, f_own, f_other, d_own, d_other, shift, dt_term):
+        """f_own + d_own·shift (+ the time term), with the I02 sign check on the slopes, bounded by
+        the two particle values."""
+        out = f_own + dt_term
         if d_own * d_other > 0.0:
-            out = f_own + d_own * shift
-            out = ti.min(ti.max(out, ti.min(f_own, f_other)), ti.max(f_own, f_other))
-        return out
+            out += d_own * shift
+        return ti.min(ti.max(out, ti.min(f_own, f_other)), ti.max(f_own, f_other))
+
+    @ti.func
+    def lagrangian_rates(self, i, ev, tau):
+        """τ × (dn/dt, dP/dt, e·dv/dt) of particle i from its gradients (:func:`lagrangian_rates`)."""
+        D = 0.0
+        for d in ti.static(range(self.dim)):
+            D += self.s.grad_v[i][d, d]
+        gp = ti.Vector.zero(self.s.real, self.vdim)
+        for d in ti.static(range(self.dim)):
+            gp[d] = self.s.grad_p[i][d]
+        ndot, pdot, udot = _rates(self.s.n[i], self.s.n[i] * self.s.H[i], self.s.cs[i] ** 2, D, gp, self.s.vel[i],
+                                  ev)
+        return tau * ndot, tau * pdot, tau * udot
 
     # ---- pair forces: each unordered pair solved once ----------------------------------------
     @ti.func

@@ -34,6 +34,19 @@ class Plan:
 
 
 #: parameters a restarted run may change (everything else is fixed by the snapshot)
+# A stop request (the CLI's SIGINT/SIGTERM handler sets it): the run ends between two steps, never
+# inside a step or a snapshot write, and finishes its outputs with status "interrupted"
+_STOP = {"requested": False}
+
+
+def request_stop() -> bool:
+    """Ask the running :func:`execute` to stop after its current step; returns whether a stop had
+    already been requested (a second Ctrl-C then aborts at once)."""
+    already = _STOP["requested"]
+    _STOP["requested"] = True
+    return already
+
+
 RESTART_MUTABLE = ("t_end", "max_steps", "max_wall", "arch", "movie_field", "fps", "movie_width",
                    "movie_height")
 
@@ -58,7 +71,9 @@ def prepare(name: str, overrides: dict | None = None, out=None, movie: bool = Tr
         ck, index, overrides = _restart_overrides(scene, Path(restart), overrides)
     scene_over, num_over = split_overrides(overrides, scene.all_params())
     params = scene.resolve(scene_over)
-    numerics = numerics_from(num_over)
+    numerics = numerics_from({**scene.numerics, **num_over})
+    if numerics.dt_frame == "comoving" and scene.dim != 1:
+        raise ConfigError(f"dt_frame=comoving is derived for 1D flows; scene {name} is {scene.dim}D")
     if scene.t_end(params) is None:
         raise ConfigError(f"scene {name} needs t_end")
     if ck is not None and float(scene.t_end(params)) <= float(ck["attrs"]["time"]):
@@ -347,6 +362,9 @@ def execute(plan: Plan) -> Result:
             outputs.due(0.0)
         max_steps, max_wall = params["max_steps"], params["max_wall"]
         while sim.time < t_end * (1 - 1e-12):
+            if _STOP["requested"]:
+                _STOP["requested"] = False  # honoured: a later run in this process starts clean
+                raise KeyboardInterrupt
             if sim.step_count >= max_steps or (max_wall > 0 and _time.perf_counter() - wall0 > max_wall):
                 status = "stopped"
                 message = (f"stopped at t = {sim.time:.6g} < t_end = {t_end:.6g} after {sim.step_count} "

@@ -3,7 +3,8 @@
 A scene is a small declarative module in ``scenes/`` (installed as ``taichi_srsph.scenes``) that
 defines ``SCENES``: a list of :class:`Scene`.  A scene states its physics case only — dimension,
 parameters, initial particles, boundaries, end time and diagnostics — and runs under any
-numerics.  :func:`registry` collects them by name.
+numerics; ``numerics`` holds the few scheme defaults a scene measured it needs (a ``--set`` of the
+same key wins).  :func:`registry` collects them by name.
 """
 from __future__ import annotations
 
@@ -48,6 +49,8 @@ class Scene:
     sample: Callable | None = None  # sample(sim, params, state_dict) -> dict: one time-series row
     report: Callable | None = None  # report(out_dir, params, diagnostics): extra plots/files
     movie: dict = dataclasses.field(default_factory=lambda: {"field": "n", "log": False})
+    numerics: dict = dataclasses.field(default_factory=dict)  # scheme defaults of this scene (reasoned)
+    derive: Callable | None = None  # derive(params): fill defaults that follow from the others (None)
 
     def all_params(self) -> dict:
         return {**COMMON, **self.params}
@@ -56,6 +59,8 @@ class Scene:
         """Defaults + validated overrides (unknown keys raise ConfigError)."""
         params = {k: p.default for k, p in self.all_params().items()}
         params.update(overrides)
+        if self.derive is not None:
+            self.derive(params)
         if self.validate is not None:
             self.validate(params)
         return params

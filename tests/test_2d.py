@@ -110,13 +110,18 @@ def test_sod2d_plateau():
     """1500 particles to t = 0.2 (80 steps).  At t = 0.1 the left plateau is only ~5 lattice
     columns wide and still inside the start-up transient (measured p −13 %); at t = 0.2 it holds
     ~150 particles (12 frozen buffer layers, the default)."""
-    r = runner.run_scene("sod2d", {"particles": 1500, "t_end": 0.2, "frames": 2, "buffer_layers": 12})
+    # η = 1 (the paper's; the scene's default is 1.2): on this coarse lattice the right side has
+    # ~6 rows per y-period and at η = 1.2 the force reach 3√2h ≈ 0.09 nearly spans the period
+    # ly = 0.1, where Σνe then drifts 2.5e-10 (at 61 554 particles the reach is 0.014: drift 0)
+    r = runner.run_scene("sod2d", {"particles": 1500, "t_end": 0.2, "frames": 2, "buffer_layers": 12,
+                                   "eta": 1.0})
     s = r.summary
     assert s["status"] == "completed"
     d = s["diagnostics"]["plateaus"]
     for side in ("left", "right"):
         assert d[side]["particles"] >= 30
         # measured p 4.0 % / 4.6 %, v 1.1 % / 1.7 % (153 | 36 particles in the windows);
+        # with predictor=hancock 4.8 % / 4.6 %, v 1.2 % / 1.8 %;
         # 7 % bounds that resolution error (t = 0.35: 0.55 % / 1.0 %)
         assert d[side]["p_relerr"] <= 0.07, (side, d[side])
         assert d[side]["vx_relerr"] <= 0.03, (side, d[side])
@@ -157,3 +162,11 @@ def test_periodic_wrap_in_f32_keeps_particles_in_the_box(ti_f32):
     assert r.summary["status"] == "completed", r.summary["message"]
     x = r.state["x"]
     assert np.all(np.abs(x[:, 0]) < 0.6) and np.all((x[:, 1] >= 0.0) & (x[:, 1] < 1.0))
+
+
+def test_scene_numerics_defaults_yield_to_set():
+    """sod2d defaults to η = 1.2 (its measured need); --set eta=1 restores the paper's value;
+    other scenes keep the global default."""
+    assert runner.prepare("sod2d", {}).numerics.eta == 1.2
+    assert runner.prepare("sod2d", {"eta": "1"}).numerics.eta == 1.0
+    assert runner.prepare("sod", {}).numerics.eta == 1.0

@@ -5,29 +5,30 @@
 Runs sod (n_left=800), blast (n_left=1000) and tangential (vt 0.9/0.9, 400|400) with one numerics
 option changed at a time from the defaults, and records L1 errors, star-plateau errors, steps and
 wall time.  Options: switch sign (compression/expansion/both), MUSCL interface (midpoint/sstar),
-V² interpolation (linear/cubic/mean), time order (halfstep on = I02 shift, off = plain Euler),
-first-order reconstruction as the baseline.
+V² interpolation (linear/cubic/mean), time order (halfstep on = I02 shift, or the Hancock
+predictor; off = plain Euler), first-order reconstruction as the baseline.  Rows already in the
+output file are kept (the study resumes).
 """
 import argparse
-import json
 import os
 import sys
 
 from taichi_srsph import runner
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from _rows import load_rows, save_rows  # noqa: E402
+
 SCENES = {"sod": {"n_left": 800}, "blast": {"n_left": 1000},
           "tangential": {"n_left": 400, "n_right": 400, "vt_l": 0.9, "vt_r": 0.9}}
 VARIANTS = [{}, {"switch": "expansion"}, {"switch": "both"}, {"interface": "sstar"}, {"interp": "cubic"},
-            {"interp": "mean"}, {"halfstep": False}, {"recon": "first"}]
+            {"interp": "mean"}, {"halfstep": False}, {"predictor": "hancock"}, {"recon": "first"}]
 
 
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", default="docs/results/decisions.json")
     args = ap.parse_args()
-    rows = {}
-    if os.path.exists(args.out):
-        rows = {r["key"]: r for r in json.load(open(args.out))}
+    rows = load_rows(args.out)
     for scene, base in SCENES.items():
         for var in VARIANTS:
             key = scene + " " + (" ".join(f"{k}={v}" for k, v in var.items()) or "default")
@@ -41,8 +42,7 @@ def main():
                          "plateau_relerr": {side: {q: pl[side].get(q + "_relerr") for q in ("p", "vx", "n")}
                                             for side in pl}}
             print(key, s["status"], d.get("l1"), file=sys.stderr, flush=True)
-            os.makedirs(os.path.dirname(args.out) or ".", exist_ok=True)
-            json.dump(list(rows.values()), open(args.out, "w"), indent=1)
+            save_rows(args.out, rows, indent=1)
 
 
 if __name__ == "__main__":

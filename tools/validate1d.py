@@ -1,6 +1,7 @@
 """Run the 1D acceptance cases of KIS25 at the paper's resolutions and save one JSON row each.
 
-    python tools/validate1d.py [--only sod,blast,...] [--out results/validate1d.json] [--quick]
+    python tools/validate1d.py [--only sod,blast,...] [--match TEXT] [--skip TEXT]
+                               [--out results/validate1d.json] [--quick]
 
 Each row: scene, overrides, status, steps, wall time, particle-steps/s, energy drift, L1 errors,
 plateau medians against the exact star state, and the scene's own diagnostics (shell peak, max γ,
@@ -41,6 +42,51 @@ def key(scene, over):
     return scene + " " + " ".join(f"{k}={v}" for k, v in sorted(over.items()))
 
 
+def _pct(entry, q):
+    v = (entry or {}).get(q + "_relerr")
+    return "–" if v is None else f"{100 * v:.3g} %"
+
+
+def _pair(d, q, source="plateaus"):
+    return " / ".join(_pct(d.get(source, {}).get(side), q) for side in ("left", "right"))
+
+
+def print_tables(rows: dict):
+    """The README's validation tables from the saved rows (plateau or shocked-gas medians)."""
+    print("| case | p* (L / R) | v* (L / R) | n* (L / R) | L1(n) | L1(p) | steps | wall |")
+    print("|---|---|---|---|---|---|---|---|")
+    for r in rows.values():
+        d, l1 = r["diagnostics"], r["diagnostics"].get("l1", {})
+        if r["scene"] == "tangential":
+            continue
+        if r["scene"] == "vacuum1d":
+            pred = d["max_lorentz_prediction_half_particle"]
+            cols = [f"max γ {d['max_lorentz']:.4g} (prediction {pred:.4g}, {100 * (d['max_lorentz'] / pred - 1):+.1f} %)",
+                    f"v(x=0) {d['v_at_origin']:.4g} (exact {d['v_at_origin_exact']:.4g})",
+                    f"γ(10⁻³) {d['lorentz_at_fraction_0.001']:.4g} (exact {d['lorentz_at_fraction_0.001_exact']:.4g})"]
+        else:
+            src = "shocked" if r["scene"] == "ultra_shock" else "plateaus"
+            n = _pair(d, "n", src)
+            if d.get("shell_peak_n") and r["scene"] in ("blast", "strong_blast"):
+                n += f"; shell peak n {d['shell_peak_n']:.3g}"
+            cols = [_pair(d, "p", src), _pair(d, "vx", src), n]
+        status = "" if r["status"] == "completed" else f" ({r['status']})"
+        print(f"| `{r['key'].strip()}`{status} | " + " | ".join(cols)
+              + f" | {l1.get('n', float('nan')):.3g} | {l1.get('p', float('nan')):.3g} | {r['steps']} "
+              f"| {r['wall_seconds']:.0f} s |")
+    tang = [r for r in rows.values() if r["scene"] == "tangential"]
+    if tang:
+        print()
+        print("| v_t,L | v_t,R | status | steps | wall | p* (L / R) | v* (L / R) | n* (L / R) | L1(n) | L1(p) "
+              "| L1(v_x) | L1(v_t) |")
+        print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+        for r in tang:
+            d, l1, o = r["diagnostics"], r["diagnostics"].get("l1", {}), r["overrides"]
+            print(f"| {o['vt_l']} | {o['vt_r']} | {r['status']} | {r['steps']} | {r['wall_seconds']:.0f} s | "
+                  f"{_pair(d, 'p')} | {_pair(d, 'vx')} | {_pair(d, 'n')} | {l1['n']:.3g} | {l1['p']:.3g} | "
+                  f"{l1['vx']:.3g} | {l1['vt']:.3g} |")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--only", default="")
@@ -48,7 +94,12 @@ def main():
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--set", dest="sets", action="append", default=[], help="extra override for all")
     ap.add_argument("--match", default="", help="only cases whose key contains this text")
+    ap.add_argument("--skip", default="", help="leave out cases whose key contains this text")
+    ap.add_argument("--table", action="store_true", help="print the rows of --out as Markdown tables and exit")
     args = ap.parse_args()
+    if args.table:
+        print_tables(load_rows(args.out))
+        return
     only = set(filter(None, args.only.split(",")))
     rows = load_rows(args.out)
     extra = dict(s.split("=", 1) for s in args.sets)
@@ -65,7 +116,7 @@ def main():
                 if k not in over and k in sc.params:
                     over[k] = max(50, sc.params[k].default // 4)
         k = key(scene, over)
-        if k in rows or args.match not in k:
+        if k in rows or args.match not in k or (args.skip and args.skip in k):
             continue
         t0 = time.time()
         res = runner.run_scene(scene, over, quiet=True)
