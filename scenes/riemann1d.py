@@ -136,6 +136,13 @@ def diagnose(sim, p, a):
     out["plateaus"] = diagnostics.plateau_medians(xi, fields, windows, exact_at)
     out["shocked"] = _shocked_medians(p, a, fields, star)
     out["max_lorentz"] = float(np.max(a["lorentz"]))
+    # the unshocked inflow must keep its Lorentz factor (measured failure: ultra_shock at
+    # v_l = 1 − 10⁻⁹ with dt_frame=comoving ends at max γ 6074 < 22 360)
+    lorentz0 = max(1.0 / math.sqrt(1.0 - vx * vx - vt * vt)
+                   for vx, vt in ((p["vx_l"], p["vt_l"]), (p["vx_r"], p["vt_r"])))
+    if out["max_lorentz"] < 0.99 * lorentz0:
+        out["warning"] = (f"the inflow lost its Lorentz factor: max γ {out['max_lorentz']:.4g} < initial "
+                          f"{lorentz0:.4g}; the result is not trustworthy")
     # shell (right star region) peak density, reported for the blast waves
     if "right" in out["plateaus"]:
         lo, hi = out["plateaus"]["right"]["xi_range"]

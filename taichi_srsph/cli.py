@@ -67,7 +67,11 @@ def _params(args):
     for title, table in (("scene", scene.all_params()), ("numerics", NUMERICS)):
         print(f"[{title}]")
         for key, prm in table.items():
-            print(f"  {key} = {prm.default!r}   ({prm.allowed()}) {prm.help}")
+            if title == "numerics" and key in scene.numerics:  # this scene's own default
+                print(f"  {key} = {scene.numerics[key]!r}   (scene default; global {prm.default!r}; "
+                      f"{prm.allowed()}) {prm.help}")
+            else:
+                print(f"  {key} = {prm.default!r}   ({prm.allowed()}) {prm.help}")
     return 0
 
 
@@ -100,6 +104,8 @@ def _scene(args):
         print(f"{s['scene']}: {s['status']} at t = {s['time']:.6g} after {s['steps']} steps, "
               f"{s['wall_seconds']:.1f} s wall, {s['particle_steps_per_second'] or 0:.3g} particle-steps/s; "
               f"outputs in {out}", file=sys.stderr)
+    if (s.get("diagnostics") or {}).get("warning"):
+        print(f"warning: {s['diagnostics']['warning']}", file=sys.stderr)
     if s["status"] == "failed":
         print(f"error: {s['message']}", file=sys.stderr)
         return 1

@@ -40,6 +40,12 @@ def test_params_lists_scene_and_numerics_keys():
         assert f"  {key} = " in r.stdout, key
 
 
+def test_params_shows_a_scenes_own_numerics_default():
+    r = cli("params", "sod2d")
+    assert r.returncode == 0
+    assert "eta = 1.2   (scene default; global 1.0" in r.stdout, r.stdout
+
+
 # (arguments, substrings the one-line message must contain: the key or problem, allowed values)
 BAD = [
     (["scene", "nosuch"], ["nosuch", "sod"]),
@@ -51,6 +57,8 @@ BAD = [
     (["scene", "sod", "--set", "n_left=1.5"], ["n_left", "integer"]),
     (["scene", "sod", "--set", "frames=1"], ["frames", ">= 2"]),
     (["scene", "sod", "--set", "halfstep=maybe"], ["halfstep", "true or false"]),
+    (["scene", "sod", "--set", "predictor=rk4"], ["predictor", "shift, hancock"]),
+    (["scene", "khi2d", "--set", "dt_frame=comoving"], ["dt_frame=comoving", "1D"]),
     (["scene", "sod", "--set", "interp=quadratic"], ["interp", "linear, cubic, mean"]),
     (["scene", "sod", "--set", "riemann=foo"], ["riemann", "exact"]),
     (["scene", "sod", "--set", "cfl"], ["--set", "key=value", "cfl"]),

@@ -21,7 +21,7 @@ from taichi_srsph import riemann, runner
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _rows import load_rows, save_rows  # noqa: E402
 
-DEFAULT_VARIANTS = ("default,halfstep=false,recon=first,c_shock=0,interp=cubic,"
+DEFAULT_VARIANTS = ("default,predictor=shift,halfstep=false,recon=first,c_shock=0,interp=cubic,"
                     "riemann=central+halfstep=false")
 
 
