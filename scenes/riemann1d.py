@@ -161,6 +161,8 @@ def _shocked_medians(p, a, fields, star, trim: float = 0.15) -> dict:
     ultra-relativistic shells of test 4, whose lab-frame width (V_s − v*)t is far below the
     particle spacing of the unshocked gas they came from."""
     out = {}
+    if "n_left" not in p or "buffer" not in p:  # not a 1D tube (sod2d): sides are not counted rows
+        return out
     is_left = a["pid"] < p["n_left"] + p["buffer"]
     x = a["x"][:, 0]
     for side, mask, p_side, n_exact in (("left", is_left, p["p_l"], star.n_l_star),
