@@ -138,8 +138,7 @@ def diagnose(sim, p, a):
     out["max_lorentz"] = float(np.max(a["lorentz"]))
     # the unshocked inflow must keep its Lorentz factor (measured failure: ultra_shock at
     # v_l = 1 − 10⁻⁹ with dt_frame=comoving ends at max γ 6074 < 22 360)
-    lorentz0 = max(1.0 / math.sqrt(1.0 - vx * vx - vt * vt)
-                   for vx, vt in ((p["vx_l"], p["vt_l"]), (p["vx_r"], p["vt_r"])))
+    lorentz0 = max(lab_density(1.0, p["vx_l"], p["vt_l"]), lab_density(1.0, p["vx_r"], p["vt_r"]))
     if out["max_lorentz"] < 0.99 * lorentz0:
         out["warning"] = (f"the inflow lost its Lorentz factor: max γ {out['max_lorentz']:.4g} < initial "
                           f"{lorentz0:.4g}; the result is not trustworthy")
@@ -183,10 +182,10 @@ def _shocked_medians(p, a, fields, star, trim: float = 0.15) -> dict:
     return out
 
 
-def _scene(name, description, reference_text="", numerics=None, **defaults):
+def _scene(name, description, reference_text="", numerics=None, derive=None, **defaults):
     return Scene(name=name, description=description, dim=1, params=_params(**defaults), build=build,
                  diagnostics=diagnose, exact=exact, reference=reference_text, validate=_validate,
-                 numerics=numerics or {})
+                 numerics=numerics or {}, derive=derive)
 
 
 def _tangential_t_end(p):
@@ -222,13 +221,11 @@ SCENES = [
     # its Lagrangian stability bound is γ*² larger (README, ultra_shock); --set dt_frame=lab for
     # the paper's criterion
     _scene("ultra_shock", "ultra-relativistic colliding flow, two shocks, KIS25 test 4 (1000 | 1000)",
-           "KIS25 §4.4", numerics={"dt_frame": "comoving"}, n_l=1.0, p_l=1.0, vx_l=0.999999999, n_r=1.0,
-           p_r=1.0, n_left=1000, n_right=1000, equal_nu=False, t_end=0.3),
+           "KIS25 §4.4", numerics={"dt_frame": "comoving"}, derive=_ultra_x_min, n_l=1.0, p_l=1.0,
+           vx_l=0.999999999, n_r=1.0, p_r=1.0, n_left=1000, n_right=1000, equal_nu=False, t_end=0.3),
 ]
-_ultra = SCENES[-1]
-_ultra.params["x_min"] = Param(None, float, "left end of the tube (default: 3× the left gas the left shock "
-                               "sweeps by t_end, at most x0 − 0.5)")
-SCENES[-1] = Scene(**{**_ultra.__dict__, "derive": _ultra_x_min})
+SCENES[-1].params["x_min"] = Param(None, float, "left end of the tube (default: 3× the left gas the left "
+                                   "shock sweeps by t_end, at most x0 − 0.5)")
 # tangential: t_end follows from the exact shock speed unless given
 _tan = _scene("tangential", "tangential-velocity blast (Pons+00 family), KIS25 test 5 (1600 | 1600)",
               "KIS25 §4.5", n_l=1.0, p_l=1000.0, n_r=1.0, p_r=0.01, vt_l=0.9, vt_r=0.9, n_left=1600,
