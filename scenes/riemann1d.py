@@ -196,16 +196,21 @@ def _tangential_t_end(p):
 
 def _ultra_x_min(p):
     """Left end for test 4 unless given: 3× the length of left gas that the left shock sweeps by
-    t_end, (v_l − V_s,L) t_end, at most 0.5 from x0.  The left shock moves almost with the gas
-    (V_s,L = 0.99978 for v_l = 1 − 10⁻⁹), so on a tube of length 0.5 only 0.13 of a particle
-    spacing (at 1000 particles) would ever be shocked; the domain is not stated in KIS25."""
+    t_end, (v_l − V_s,L) t_end, but at least 10 initial right-side spacings, and at most 0.5
+    from x0.  The left shock moves almost with the gas (V_s,L = 0.99978 for v_l = 1 − 10⁻⁹), so
+    on a tube of length 0.5 only 0.13 of a particle spacing (at 1000 particles) would ever be
+    shocked; the domain is not stated in KIS25.  The floor: a left block shorter than the right
+    gas's smoothing length (2×10⁻⁴ against 5×10⁻⁴ at v_l = 1 − 10⁻⁹) lies inside the kernels of
+    the first right particles, and their pair forces (P* = 6.5×10⁴) decelerate the whole inflow
+    at once (measured: γ 22 360 → 3 265 for every left particle in the first step)."""
     if p["x_min"] is None:
         if max(p["vx_l"] ** 2 + p["vt_l"] ** 2, p["vx_r"] ** 2 + p["vt_r"] ** 2) >= 1.0:
             p["x_min"] = p["x0"] - 0.5  # _validate refuses the states
             return
         star = reference.star_state(*_states(p), p["gamma_ad"])
         swept = (p["vx_l"] - star.xi_l[0]) * p["t_end"] if star.p_star > p["p_l"] else 0.5
-        p["x_min"] = p["x0"] - min(0.5, max(3.0 * swept, 1e-9))
+        dx_r = (p["x_max"] - p["x0"]) / p["n_right"]
+        p["x_min"] = p["x0"] - min(0.5, max(3.0 * swept, 10.0 * dx_r))
 
 
 SCENES = [
