@@ -97,6 +97,9 @@ NUMERICS = {
     "halfstep": Param(True, bool, "advance the MUSCL states to t + Δt/2 (2nd order in time)"),
     "predictor": Param("hancock", str, "how halfstep advances the states: I02 shift ±c_sΔt/2 of the sampling "
                        "point, or hancock (Lagrangian SR rates from the gradients)", choices=("shift", "hancock")),
+    "dissipation": Param("full", str, "Riemann-solver dissipation per pair: full (KIS25), or balsara: p*, v* "
+                         "blended towards the pair means by f = |∇·v|/(|∇·v|+|∇×v|) except across pressure jumps "
+                         "(Balsara 1995; not in KIS25; see README khi2d)", choices=("full", "balsara")),
     "switch": Param("compression", str, "sign of the C_shock monotonicity switch (method spec §3.4)",
                     choices=("compression", "expansion", "both")),
     "interface": Param("midpoint", str, "interface position for MUSCL states", choices=("midpoint", "sstar")),
@@ -124,6 +127,7 @@ class Numerics:
     recon: str = "muscl"
     halfstep: bool = True
     predictor: str = "hancock"
+    dissipation: str = "full"
     switch: str = "compression"
     interface: str = "midpoint"
     cfl: float = 0.3

@@ -278,16 +278,16 @@ class Hydro:
         n_l, p_l, u_l = self.s.n[j], self.s.p[j], vn_j
         v2, sstar = self.v2_interp(self.s.V[i], self.s.V[j], self.s.grad_V[i].dot(e), self.s.grad_V[j].dot(e), ds,
                                    self.s.h[i], self.s.h[j])
+        # monotonicity switch (KIS25 §3.4; sign per method spec §3.4: compression = I02)
+        approach = e.dot(ti.Vector([self.s.vel[j][d] - self.s.vel[i][d] for d in range(self.dim)]))
+        if ti.static(self.num.switch == "expansion"):
+            approach = -approach
+        elif ti.static(self.num.switch == "both"):
+            approach = ti.abs(approach)
+        csmin = ti.min(self.s.cs[i], self.s.cs[j])
+        p_jump = ti.abs(ti.log(p_r / p_l)) > self.num.c_cd * ti.static(math.log(10.0))
+        smooth = (self.num.c_shock * approach <= csmin) and not p_jump
         if ti.static(self.num.recon == "muscl"):
-            # monotonicity switch (KIS25 §3.4; sign per method spec §3.4: compression = I02)
-            approach = e.dot(ti.Vector([self.s.vel[j][d] - self.s.vel[i][d] for d in range(self.dim)]))
-            if ti.static(self.num.switch == "expansion"):
-                approach = -approach
-            elif ti.static(self.num.switch == "both"):
-                approach = ti.abs(approach)
-            csmin = ti.min(self.s.cs[i], self.s.cs[j])
-            smooth = (self.num.c_shock * approach <= csmin) and \
-                (ti.abs(ti.log(p_r / p_l)) <= self.num.c_cd * ti.static(math.log(10.0)))
             if smooth:
                 if ti.static(self.num.interface == "midpoint"):
                     sstar = 0.0
@@ -318,9 +318,35 @@ class Hydro:
                         ur * ur + vt_i * vt_i < 1.0 and ul * ul + vt_j * vt_j < 1.0:
                     n_r, p_r, u_r, n_l, p_l, u_l = nr, pr, ur, nl, pl, ul
         p_star, v_star = self.solver(n_l, p_l, u_l, vt_j, n_r, p_r, u_r, vt_i, self.gamma_ad)
+        if ti.static(self.num.dissipation == "balsara"):
+            # keep the upwind dissipation where the flow compresses or expands, drop it in
+            # shear; a pressure jump (the C_cd switch) keeps the full Riemann solution (at t = 0
+            # of a tube nothing moves yet and the Balsara factor would be 0)
+            f = 1.0
+            if not p_jump:
+                f = ti.max(self.balsara(i), self.balsara(j))
+            p_mean, v_mean = 0.5 * (p_l + p_r), 0.5 * (u_l + u_r)
+            p_star = p_mean + f * (p_star - p_mean)
+            v_star = v_mean + f * (v_star - v_mean)
         r2 = ds * ds
         K = kernel.force_weight(r2, self.s.h[i], self.dim) + kernel.force_weight(r2, self.s.h[j], self.dim)
         return p_star * v2 * K, v_star
+
+    @ti.func
+    def balsara(self, i):
+        """Balsara (1995) switch f = |∇·v| / (|∇·v| + |∇×v| + 10⁻⁴ c_s/h) ∈ [0, 1] of particle i: 1 in
+        compression or expansion, 0 in pure shear.  Only the in-plane vorticity counts (none in
+        1D): the shear of v_t across a 1D tube rides on its shocks and fans, whose upwinding must
+        stay (with it counted, tangential 0.9/0.9 failed at step 34)."""
+        g = self.s.grad_v[i]
+        div = 0.0
+        for d in ti.static(range(self.dim)):
+            div += g[d, d]
+        w2 = 0.0
+        for a in ti.static(range(self.dim)):
+            for b in ti.static(range(a + 1, self.dim)):
+                w2 += (g[b, a] - g[a, b]) ** 2
+        return ti.abs(div) / (ti.abs(div) + ti.sqrt(w2) + 1e-4 * self.s.cs[i] / self.s.h[i])
 
     @ti.func
     def limited(self, f_own, f_other, d_own, d_other, shift, dt_term):

@@ -186,7 +186,7 @@ def test_sod_f32():
 
 # ---- every registry entry ---------------------------------------------------------------------
 REGISTRY = [("riemann", name) for name in sorted(riemann.SOLVERS)] + [
-    (key, choice) for key in ("interp", "recon", "switch") for choice in NUMERICS[key].choices]
+    (key, choice) for key in ("interp", "recon", "switch", "dissipation") for choice in NUMERICS[key].choices]
 
 
 @pytest.mark.parametrize("key,choice", REGISTRY, ids=[f"{k}={c}" for k, c in REGISTRY])
