@@ -13,7 +13,9 @@ within 0.2 % (README, sod2d).
 v_y = A₀ sin(2πx/λ) for |y| < 0.05 (A₀ = 1/40, λ = 1/3); periodic in x over [0, 1) (three
 wavelengths; the domain is not stated in KIS25), reflecting walls at y = ±0.5.  The growth time of
 the v_y mode is fitted in the linear phase and compared with the relativistic vortex-sheet theory
-(method spec §6: τ = 0.360 for shear 0.3, 0.189 for shear 0.6).
+(method spec §6: τ = 0.360 for shear 0.3, 0.189 for shear 0.6).  ``--set dissipation=balsara``
+drops the pair solver's upwind dissipation in shear (README, khi2d: it keeps the sheet sharp,
+but then the sheet's grid-scale modes grow fastest).
 """
 from __future__ import annotations
 
@@ -102,20 +104,21 @@ def _khi_validate(p):
 
 def _khi_build(p) -> Setup:
     dx = lattice.spacing_for_count(1.0, p["particles"])
-    x, dxx, dyy = lattice.triangular_box(0.0, 1.0, -0.5, 0.5, dx, periodic_y=True)
+    hh = KHI_HALF_HEIGHT
+    x, dxx, dyy = lattice.triangular_box(0.0, 1.0, -hh, hh, dx, periodic_y=True)
     m = len(x)
     v = 0.5 * p["shear"]
     vel = np.zeros((m, 2))
     vel[:, 0] = np.where(x[:, 1] > 0, v, -v)
-    seed = np.abs(x[:, 1]) < 0.05
+    seed = np.abs(x[:, 1]) < KHI_SEED_HALF_WIDTH
     vel[:, 1] = np.where(seed, p["amplitude"] * np.sin(2 * np.pi * x[:, 0] / p["wavelength"]), 0.0)
     lorentz = 1.0 / np.sqrt(1.0 - np.sum(vel ** 2, axis=1))
     nu = p["n"] * lorentz * dxx * dyy
-    walls = Walls(2, [((-10.0, -0.5), (11.0, -0.5), (0, 1)), ((-10.0, 0.5), (11.0, 0.5), (0, -1))],
+    walls = Walls(2, [((-10.0, -hh), (11.0, -hh), (0, 1)), ((-10.0, hh), (11.0, hh), (0, -1))],
                   infinite=(0, 1))
     return Setup(dim=2, vdim=2, x=x, vel=vel, p=np.full(m, p["p"]), nu=nu, kind=np.full(m, FLUID, np.int32),
-                 h0=np.full(m, dxx), boundaries=[Periodic(2, ((0.0, 1.0), (-0.5, 0.5)), axes=(0,)), walls],
-                 box=((0.0, 1.0), (-0.5, 0.5)))
+                 h0=np.full(m, dxx), boundaries=[Periodic(2, ((0.0, 1.0), (-hh, hh)), axes=(0,)), walls],
+                 box=((0.0, 1.0), (-hh, hh)))
 
 
 def khi_growth_theory(p) -> float:
@@ -173,16 +176,34 @@ def _khi_sample(sim, p, a):
     return {"t": sim.time, "amplitude": _mode_amplitude(a, p), "max_vy": float(np.max(np.abs(a["vel"][:, 1])))}
 
 
+#: half-height of the khi2d box (walls at y = ±KHI_HALF_HEIGHT) and half-width of the seeded band
+KHI_HALF_HEIGHT, KHI_SEED_HALF_WIDTH = 0.5, 0.05
+
+
+def khi_fit_window(p) -> tuple:
+    """(t_start, t_stop) of the linear-phase fit.
+
+    Start at 1.5 τ_theory: the top-hat seed is not the eigenmode, and its decaying partner
+    (e^{−t/τ}) and the sound it launches dominate the mode until then (the measured amplitude
+    dips and stalls for t ≲ 0.5).  Stop when that sound, reflected by the walls, returns to the
+    sheet: t_echo = 2 (y_wall − seed half-width) / c_s = 1.21 for the defaults."""
+    X = p["gamma_ad"] / (p["gamma_ad"] - 1.0)
+    H = 1.0 + X * p["p"] / p["n"]
+    cs = math.sqrt((p["gamma_ad"] - 1.0) * (H - 1.0) / H)
+    return 1.5 * khi_growth_theory(p), 2.0 * (KHI_HALF_HEIGHT - KHI_SEED_HALF_WIDTH) / cs
+
+
 def _khi_diagnose(sim, p, a, series=None):
     tau_theory = khi_growth_theory(p)
     out = {"tau_theory": tau_theory, "series": series or []}
     if series and len(series) > 4:
         t = np.array([r["t"] for r in series])
         A = np.array([r["amplitude"] for r in series])
-        # linear phase: from the first sample past the initial transient (t ≥ 0.5 τ) until the
-        # amplitude reaches a quarter of the layer speed (nonlinear saturation begins)
+        t_start, t_stop = khi_fit_window(p)
+        # linear phase: past the seed's transient, before the wall echo, and while the amplitude
+        # is below an eighth of the relative shear (nonlinear roll-up begins)
         sat = 0.25 * 0.5 * p["shear"]
-        sel = (t >= 0.5 * tau_theory) & (A < sat) & (A > 0)
+        sel = (t >= t_start) & (t <= t_stop) & (A < sat) & (A > 0)
         if sel.sum() >= 3:
             slope, icpt = np.polyfit(t[sel], np.log(A[sel]), 1)
             out["tau_measured"] = float(1.0 / slope) if slope > 0 else None
@@ -191,7 +212,8 @@ def _khi_diagnose(sim, p, a, series=None):
             if out["tau_measured"]:
                 out["tau_relerr"] = abs(out["tau_measured"] / tau_theory - 1.0)
         out["method"] = ("least-squares fit of ln|v̂_y(k)| (Fourier mode of v_y at k = 2π/λ over |y| < 0.1, "
-                         "baryon-weighted) against t, for t ≥ τ_theory/2 and amplitude < shear/8")
+                         "baryon-weighted) against t, for 1.5 τ_theory ≤ t ≤ 2(0.5 − 0.05)/c_s (after the "
+                         "seed's transient, before its sound returns from the walls) and amplitude < shear/8")
     return out
 
 

@@ -5,6 +5,7 @@ import importlib
 import math
 
 import numpy as np
+import pytest
 
 from taichi_srsph import lattice, runner
 from taichi_srsph.boundaries import Periodic, Walls
@@ -106,6 +107,34 @@ def test_jet_walls_hold_and_do_no_work(ti_f64):
     assert abs(t1["energy"] / t0["energy"] - 1.0) <= 1e-12
 
 
+def _sheared_sheet(dissipation):
+    """khi2d without its seed (a plane vortex sheet, layers at ±0.15) for 30 steps (t ≈ 0.27)."""
+    scene = get_scene("khi2d")
+    p = scene.resolve({"particles": 2000, "amplitude": 0.0})
+    sim = Simulation(scene.build(p), Numerics(dissipation=dissipation), scene.gamma_ad(p))
+    t0 = sim.totals()
+    for _ in range(30):
+        sim.step()
+    a = sim.state.to_numpy(["x", "vel", "nu"])
+    v = 0.5 * p["shear"]
+    target = np.where(a["x"][:, 1] > 0, v, -v)
+    deficit = np.sum(a["nu"] * np.abs(a["vel"][:, 0] - target)) / np.sum(a["nu"])
+    in_layer = int(np.sum(np.abs(a["vel"][:, 0]) < 0.9 * v))
+    return deficit, in_layer, sim.totals()["energy"] / t0["energy"] - 1.0
+
+
+def test_balsara_switch_keeps_a_vortex_sheet_sharp(ti_f64):
+    """The pair Riemann problem across an oblique pair of a vortex sheet sees a normal-velocity
+    jump and dissipates it: with full dissipation the sheet spreads (measured: mean |Δvˣ| 5.2e-3,
+    168 of 2064 particles slower than 0.9 of the layer speed); dissipation=balsara drops the
+    upwind part where |∇×v| ≫ |∇·v| (measured 2.6e-5, none).  Both conserve Σνe."""
+    full, layer_full, drift_full = _sheared_sheet("full")
+    bals, layer_bals, drift_bals = _sheared_sheet("balsara")
+    assert bals < 0.05 * full
+    assert layer_full > 50 and layer_bals == 0
+    assert abs(drift_full) <= 1e-12 and abs(drift_bals) <= 1e-12
+
+
 def test_sod2d_plateau():
     """1500 particles to t = 0.2 (80 steps).  At t = 0.1 the left plateau is only ~5 lattice
     columns wide and still inside the start-up transient (measured p −13 %); at t = 0.2 it holds
@@ -151,6 +180,16 @@ def test_khi_growth_theory():
         assert round(tests2d.khi_growth_theory(p), 3) == tau
     # layers at ±0.95: beyond the critical shear the vortex sheet has no growing mode
     assert math.isinf(tests2d.khi_growth_theory(scene.resolve({"shear": 1.9})))
+
+
+def test_khi_fit_window():
+    """Fit from 1.5 τ_theory (past the top-hat seed's transient) to the return of its sound from
+    the walls, 2 (0.5 − 0.05)/c_s with c_s = 0.745 for P = 1, n = 0.5, Γ = 5/3."""
+    scene = get_scene("khi2d")
+    tests2d = importlib.import_module(scene.build.__module__)
+    t_start, t_stop = tests2d.khi_fit_window(scene.resolve({}))
+    assert t_start == pytest.approx(1.5 * 0.35999749, rel=1e-6)
+    assert t_stop == pytest.approx(0.9 / 0.74535599, rel=1e-6)
 
 
 def test_periodic_wrap_in_f32_keeps_particles_in_the_box(ti_f32):
