@@ -107,16 +107,20 @@ def build(p) -> Setup:
     L, W, a, T = p["length"], p["width"], p["aperture"], p["wall"]
     area = L * W + T * a
     dx = lattice.spacing_for_count(area, p["particles"])
-    res, _, dy = lattice.triangular_box(-L, 0.0, -0.5 * W, 0.5 * W, dx)
+    res, dxr, dyr = lattice.triangular_box(-L, 0.0, -0.5 * W, 0.5 * W, dx)
     nx = max(1, int(round(T / dx)))
-    chan, _, _ = lattice.triangular_box(0.0, T, -0.5 * a, 0.5 * a, T / nx)
+    chan, dxc, dyc = lattice.triangular_box(0.0, T, -0.5 * a, 0.5 * a, T / nx)
     x = np.concatenate([res, chan])
     m = len(x)
     p0 = p["n0"] * (p["H0"] - 1.0) / X(p)
-    nu = p["n0"] * area / m
+    # ν = n₀ × each lattice's own cell area: the channel's lattice is fitted to the channel
+    # (spacing wall/nx, rows rounded to the aperture), so its cells differ from the reservoir's
+    # by up to ≈ 10 %; with one ν for all the channel gas started at n = 0.907 n₀ and
+    # H = 1.919 instead of 11/6 at 2×10⁴ particles (hotter gas first out of the opening)
+    nu = np.concatenate([np.full(len(res), p["n0"] * dxr * dyr), np.full(len(chan), p["n0"] * dxc * dyc)])
     segs, corners = geometry(p)
     walls = Walls(2, segs, corners)
-    return Setup(dim=2, vdim=2, x=x, vel=np.zeros((m, 2)), p=np.full(m, p0), nu=np.full(m, nu),
+    return Setup(dim=2, vdim=2, x=x, vel=np.zeros((m, 2)), p=np.full(m, p0), nu=nu,
                  kind=np.full(m, FLUID, np.int32), h0=np.full(m, dx), boundaries=[walls],
                  box=((-L, T + p["view"]), (-0.5 * W, 0.5 * W)))
 

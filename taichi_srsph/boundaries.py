@@ -3,7 +3,8 @@
 Both are *image* boundaries: each step, every real particle (and every ghost made by an earlier
 boundary) that lies within the interaction range r of a boundary element gets an image
 x' = R x + b, v' = R v (spatial components; extra velocity components are copied), carrying the
-same n, P, h, V, N, ν.  Images enter every sum (V*_p, V_p, gradients, forces, method spec §7).
+same n, P, h, V, N, ν.  Images enter every sum (V*_p, V_p, gradients, forces, method spec §7);
+a wall image only those of particles in front of its own segment (see ``guard``).
 
 * :class:`Periodic` — translation by ±L along an axis (and the corner images for two axes).
 * :class:`Walls` — specular reflection across wall segments (a polyline or polygon, each segment
@@ -42,8 +43,10 @@ class ImageBoundary:
 
     conserves_energy = False  # does Σνe stay exact with this boundary?
     conserves_momentum = False
-    #: wall images get an "energy guard" bit (see :meth:`Hydro.is_pair` / _solve_pairs): a pair
-    #: (i, image of j) exchanges energy only if its mirror partner (j, image of i) exists
+    #: wall images carry their element's bit (gtr), and every particle an element images gets
+    #: the bit in its imask: a particle sees a wall image only if the same element imaged it
+    #: (:meth:`Hydro.sees`), so each wall pair (i, image of j) has its mirror partner
+    #: (j, image of i) and static walls do no work
     guard = False
 
     def __init__(self, dim: int, images: list):

@@ -105,7 +105,7 @@ class Hydro:
                         j = self.g.order[k]
                         r = self.s.x[i] - self.s.x[j]
                         r2 = r.dot(r)
-                        if r2 < rc2:
+                        if r2 < rc2 and self.sees(i, j):
                             acc += kernel.w(r2, hs, self.dim)
                 self.s.Vstar[i] = 1.0 / acc
                 h_new = ti.min(self.num.eta * (1.0 / acc) ** (1.0 / self.dim), self.h_max_abs[None])
@@ -129,7 +129,7 @@ class Hydro:
                         j = self.g.order[k]
                         r = self.s.x[i] - self.s.x[j]
                         r2 = r.dot(r)
-                        if r2 < rc2:
+                        if r2 < rc2 and self.sees(i, j):
                             acc += kernel.w(r2, h_i, self.dim)
                 self.s.V[i] = 1.0 / acc
                 self.s.N[i] = self.s.nu[i] * acc
@@ -185,7 +185,7 @@ class Hydro:
                 j = self.g.order[k]
                 r = self.s.x[i] - self.s.x[j]
                 r2 = r.dot(r)
-                if r2 < rc2 and j != i:
+                if r2 < rc2 and j != i and self.sees(i, j):
                     dv = ti.Vector([self.s.vel[j][d] - self.s.vel[i][d] for d in range(self.dim)])
                     out = ti.max(out, dv.dot(r) / ti.sqrt(r2))
         return out
@@ -211,7 +211,7 @@ class Hydro:
                     j = self.g.order[k]
                     r = self.s.x[i] - self.s.x[j]
                     r2 = r.dot(r)
-                    if r2 < rc2 and j != i:
+                    if r2 < rc2 and j != i and self.sees(i, j):
                         dw = kernel.grad_w(r, h_i, D)
                         Vj = self.s.V[j]
                         B += Vj * dw.outer_product(-r)
@@ -370,13 +370,28 @@ class Hydro:
                                   ev)
         return tau * ndot, tau * pdot, tau * udot
 
+    # ---- which images a particle sees ------------------------------------------------------
+    @ti.func
+    def sees(self, i, j):
+        """Whether particle i interacts with j.  A wall image (gtr ≥ 0) counts only for particles
+        in front of its own wall element — those the element imaged too (imask bit): at a convex
+        lip the images of two faces overlap inside the wall, and a particle seeing both was 40 %
+        overdense (jet2d's nozzle entrance).  It also makes every wall pair (i, image of j) come
+        with its mirror partner (j, image of i), so static walls do no work."""
+        ok = True
+        if self.s.kind[j] == GHOST and self.s.gtr[j] >= 0:
+            ok = ((self.s.imask[i] >> self.s.gtr[j]) & 1) == 1
+        return ok
+
     # ---- pair forces: each unordered pair solved once ----------------------------------------
     @ti.func
     def is_pair(self, i, j):
-        """Symmetric pair criterion: within 3√2·max(hᵢ, hⱼ), at least one member is fluid."""
+        """Symmetric pair criterion: within 3√2·max(hᵢ, hⱼ), at least one member is fluid, and
+        each sees the other (:meth:`sees`)."""
         r = self.s.x[i] - self.s.x[j]
         rc = R_FORCE * ti.max(self.s.h[i], self.s.h[j])
-        return (r.dot(r) < rc * rc) and (self.s.kind[i] == FLUID or self.s.kind[j] == FLUID)
+        return (r.dot(r) < rc * rc) and (self.s.kind[i] == FLUID or self.s.kind[j] == FLUID) and \
+            self.sees(i, j) and self.sees(j, i)
 
     @ti.kernel
     def _count_pairs(self, count: ti.i32):
@@ -414,14 +429,10 @@ class Hydro:
                 for k in range(a, b):
                     j = self.g.order[k]
                     if j > i and self.is_pair(i, j):
-                        coef, v_star = self.pair(i, j, self.s.x[i] - self.s.x[j], ti.cast(dt, self.s.real))
-                        # energy guard at walls: the work of (i, image of j) is cancelled by its
-                        # mirror partner (j, image of i); where that partner does not exist
-                        # (segment ends, wall depth), the pair exchanges momentum only, so
+                        # the work of (i, image of j) is cancelled by its mirror partner
+                        # (j, image of i), which exists whenever the pair does (is_pair → sees):
                         # static walls do no work (Σνe conserved to round-off)
-                        if self.s.kind[j] == GHOST and self.s.gtr[j] >= 0:
-                            if (self.s.imask[i] >> self.s.gtr[j]) & 1 == 0:
-                                v_star = 0.0
+                        coef, v_star = self.pair(i, j, self.s.x[i] - self.s.x[j], ti.cast(dt, self.s.real))
                         pj[m] = j
                         pc[m] = coef
                         pv[m] = v_star

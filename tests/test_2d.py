@@ -135,6 +135,26 @@ def test_balsara_switch_keeps_a_vortex_sheet_sharp(ti_f64):
     assert abs(drift_full) <= 1e-12 and abs(drift_bals) <= 1e-12
 
 
+def test_jet_initial_state_is_the_reservoir_state_up_to_the_lips(ti_f64):
+    """8000 particles, t = 0: the nozzle channel's gas has the reservoir's n₀ and H₀ (its lattice
+    is fitted to the channel, so ν follows each lattice's cell area; with one ν for all it was
+    at n = 0.907, H = 1.919 at 2×10⁴), and no particle near the nozzle entrance is overdense by
+    more than the lattice-meets-wall pairs elsewhere (measured max n 1.104 there; the reservoir's
+    concave corners 1.166).  Before wall images were culled to the particles in front of their
+    own segment, the reservoir gas beside the lips saw the images of both faces: n = 1.45."""
+    scene = get_scene("jet2d")
+    p = scene.resolve({"particles": 8000})
+    sim = Simulation(scene.build(p), Numerics(), scene.gamma_ad(p))
+    a = sim.state.to_numpy(["x", "n", "H"])
+    x, y = a["x"][:, 0], np.abs(a["x"][:, 1])
+    channel = (x > 0.01) & (x < p["wall"] - 0.01)
+    assert abs(np.median(a["n"][channel]) - 1.0) < 2e-3
+    assert abs(np.median(a["H"][channel]) / p["H0"] - 1.0) < 2e-3
+    entrance = (np.abs(x) < 0.03) & (y < 0.5 * p["aperture"] + 0.1)
+    assert a["n"][entrance].max() < 1.12
+    assert a["n"].max() < 1.17
+
+
 def test_sod2d_plateau():
     """1500 particles to t = 0.2 (80 steps).  At t = 0.1 the left plateau is only ~5 lattice
     columns wide and still inside the start-up transient (measured p −13 %); at t = 0.2 it holds
