@@ -1,7 +1,7 @@
 """Run the 1D acceptance cases of KIS25 at the paper's resolutions and save one JSON row each.
 
     python tools/validate1d.py [--only sod,blast,...] [--match TEXT] [--skip TEXT]
-                               [--out results/validate1d.json] [--quick]
+                               [--out results/validate1d.json] [--quick] [--series] [--table]
 
 Each row: scene, overrides, status, steps, wall time, particle-steps/s, energy drift, L1 errors,
 plateau medians against the exact star state, and the scene's own diagnostics (shell peak, max γ,
@@ -38,6 +38,13 @@ def cases():
         yield "ultra_shock", {"vx_l": v}
 
 
+def series_cases():
+    """KIS25's resolution study of test 5: v_t,L = v_t,R = 0.9, the rarefaction (left) side refined
+    from 1600 (the paper went to 51 200) with the right side kept at 1600 particles."""
+    for n in (1600, 3200, 6400, 12800):
+        yield "tangential", {"vt_l": 0.9, "vt_r": 0.9, "n_left": n}
+
+
 def key(scene, over):
     return scene + " " + " ".join(f"{k}={v}" for k, v in sorted(over.items()))
 
@@ -53,8 +60,9 @@ def _pair(d, q, source="plateaus"):
 
 def print_tables(rows: dict):
     """The README's validation tables from the saved rows (plateau or shocked-gas medians)."""
-    print("| case | p* (L / R) | v* (L / R) | n* (L / R) | L1(n) | L1(p) | steps | wall |")
-    print("|---|---|---|---|---|---|---|---|")
+    if any(r["scene"] != "tangential" for r in rows.values()):
+        print("| case | p* (L / R) | v* (L / R) | n* (L / R) | L1(n) | L1(p) | steps | wall |")
+        print("|---|---|---|---|---|---|---|---|")
     for r in rows.values():
         d, l1 = r["diagnostics"], r["diagnostics"].get("l1", {})
         if r["scene"] == "tangential":
@@ -77,14 +85,14 @@ def print_tables(rows: dict):
     tang = [r for r in rows.values() if r["scene"] == "tangential"]
     if tang:
         print()
-        print("| v_t,L | v_t,R | status | steps | wall | p* (L / R) | v* (L / R) | n* (L / R) | L1(n) | L1(p) "
-              "| L1(v_x) | L1(v_t) |")
-        print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+        print("| v_t,L | v_t,R | left particles | status | steps | wall | p* (L / R) | v* (L / R) | n* (L / R) "
+              "| L1(n) | L1(p) | L1(v_x) | L1(v_t) |")
+        print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
         for r in tang:
             d, l1, o = r["diagnostics"], r["diagnostics"].get("l1", {}), r["overrides"]
-            print(f"| {o['vt_l']} | {o['vt_r']} | {r['status']} | {r['steps']} | {r['wall_seconds']:.0f} s | "
-                  f"{_pair(d, 'p')} | {_pair(d, 'vx')} | {_pair(d, 'n')} | {l1['n']:.3g} | {l1['p']:.3g} | "
-                  f"{l1['vx']:.3g} | {l1['vt']:.3g} |")
+            print(f"| {o['vt_l']} | {o['vt_r']} | {o.get('n_left', 1600)} | {r['status']} | {r['steps']} "
+                  f"| {r['wall_seconds']:.0f} s | {_pair(d, 'p')} | {_pair(d, 'vx')} | {_pair(d, 'n')} "
+                  f"| {l1['n']:.3g} | {l1['p']:.3g} | {l1['vx']:.3g} | {l1['vt']:.3g} |")
 
 
 def main():
@@ -95,6 +103,8 @@ def main():
     ap.add_argument("--set", dest="sets", action="append", default=[], help="extra override for all")
     ap.add_argument("--match", default="", help="only cases whose key contains this text")
     ap.add_argument("--skip", default="", help="leave out cases whose key contains this text")
+    ap.add_argument("--series", action="store_true",
+                    help="run the left-refined test-5 resolution series instead of the acceptance cases")
     ap.add_argument("--table", action="store_true", help="print the rows of --out as Markdown tables and exit")
     args = ap.parse_args()
     if args.table:
@@ -103,7 +113,7 @@ def main():
     only = set(filter(None, args.only.split(",")))
     rows = load_rows(args.out)
     extra = dict(s.split("=", 1) for s in args.sets)
-    for scene, over in cases():
+    for scene, over in (series_cases() if args.series else cases()):
         if only and scene not in only:
             continue
         over = {**over, **extra}
