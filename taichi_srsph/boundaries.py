@@ -253,7 +253,7 @@ class Periodic(ImageBoundary):
 
 class Walls(ImageBoundary):
     guard = True
-    conserves_energy = True  # static walls do no work (energy guard); they do exert forces
+    conserves_energy = True  # static walls do no work (every wall pair has its mirror partner); they do exert forces
 
     """Reflecting walls: ``segments`` is a list of (p0, p1, normal_into_fluid[, depth]) — depth is
     the wall's thickness behind the segment, beyond which no ghost is placed (so images of gas on

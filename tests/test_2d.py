@@ -69,7 +69,8 @@ def test_closed_mirror_box_conserves_energy(ti_f64):
     # the blast reached the walls and corners (measured max |v| = 0.18 at t = 0.70, 672 particles)
     assert np.max(np.linalg.norm(a["vel"], axis=1)) > 0.1
     # mirror images make every wall pair a reflecting Riemann problem (v* = 0 at the wall), and
-    # the energy guard cancels what a missing mirror partner would do: static walls do no work
+    # particles see only the images of segments in front of them, so every wall pair has its
+    # mirror partner: static walls do no work
     assert abs(t1["energy"] / t0["energy"] - 1.0) <= 1e-12
     assert outside == 0
 
