@@ -230,7 +230,8 @@ SCENES = [
            vx_l=0.999999999, n_r=1.0, p_r=1.0, n_left=1000, n_right=1000, equal_nu=False, t_end=0.3),
 ]
 SCENES[-1].params["x_min"] = Param(None, float, "left end of the tube (default: 3× the left gas the left "
-                                   "shock sweeps by t_end, at most x0 − 0.5)")
+                                   "shock sweeps by t_end, at least 10 right-side spacings, at most "
+                                   "x0 − 0.5)")
 # tangential: t_end follows from the exact shock speed unless given
 _tan = _scene("tangential", "tangential-velocity blast (Pons+00 family), KIS25 test 5 (1600 | 1600)",
               "KIS25 §4.5", n_l=1.0, p_l=1000.0, n_r=1.0, p_r=0.01, vt_l=0.9, vt_r=0.9, n_left=1600,

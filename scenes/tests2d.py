@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 
-from taichi_srsph import lattice
+from taichi_srsph import eos, lattice
 from taichi_srsph.boundaries import Periodic, Walls
 from taichi_srsph.config import ConfigError, Param
 from taichi_srsph.scene import Scene
@@ -121,6 +121,11 @@ def _khi_build(p) -> Setup:
                  box=((0.0, 1.0), (-hh, hh)))
 
 
+def _khi_sound_speed(p) -> float:
+    """c_s of the layers (both have the same n and P)."""
+    return float(eos.sound_speed_np(eos.enthalpy_np(p["n"], p["p"], p["gamma_ad"]), p["gamma_ad"]))
+
+
 def khi_growth_theory(p) -> float:
     """e-folding time τ = 1/(k Im w) of the relativistic vortex sheet (method spec §6).
 
@@ -134,9 +139,7 @@ def khi_growth_theory(p) -> float:
     The growing mode is w = i s (s > 0); the relation is then real and is solved by bisection.
     Reproduces τ = 0.360 (v = 0.15) and 0.189 (v = 0.3) for P = 1, n = 0.5, Γ = 5/3, k = 6π."""
     v = 0.5 * p["shear"]
-    X = p["gamma_ad"] / (p["gamma_ad"] - 1.0)
-    H = 1.0 + X * p["p"] / p["n"]
-    cs = math.sqrt((p["gamma_ad"] - 1.0) * (H - 1.0) / H)
+    cs = _khi_sound_speed(p)
     k = 2.0 * math.pi / p["wavelength"]
 
     def relation(s):
@@ -187,9 +190,7 @@ def khi_fit_window(p) -> tuple:
     (e^{−t/τ}) and the sound it launches dominate the mode until then (the measured amplitude
     dips and stalls for t ≲ 0.5).  Stop when that sound, reflected by the walls, returns to the
     sheet: t_echo = 2 (y_wall − seed half-width) / c_s = 1.21 for the defaults."""
-    X = p["gamma_ad"] / (p["gamma_ad"] - 1.0)
-    H = 1.0 + X * p["p"] / p["n"]
-    cs = math.sqrt((p["gamma_ad"] - 1.0) * (H - 1.0) / H)
+    cs = _khi_sound_speed(p)
     return 1.5 * khi_growth_theory(p), 2.0 * (KHI_HALF_HEIGHT - KHI_SEED_HALF_WIDTH) / cs
 
 
