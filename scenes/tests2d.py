@@ -86,26 +86,29 @@ KHI_PARAMS = {
     "p": Param(1.0, float, "pressure", lo=0.0, open_lo=True),
     "shear": Param(0.3, float, "relative velocity of the layers (each moves at ±shear/2)", lo=0.0, hi=1.98),
     "amplitude": Param(1.0 / 40.0, float, "seed amplitude A₀ of v_y", lo=0.0),
-    "wavelength": Param(1.0 / 3.0, float, "seed wavelength λ (must divide the x-length 1)", lo=0.0, open_lo=True),
+    "wavelength": Param(1.0 / 3.0, float, "seed wavelength λ (must divide the x-length lx)", lo=0.0, open_lo=True),
+    "lx": Param(1.0, float, "periodic x-length of the box (a whole number of wavelengths; the paper's is not"
+                " given, 1 = three wavelengths is a guess)", lo=0.0, open_lo=True),
     "gamma_ad": Param(5.0 / 3.0, float, "adiabatic index Γ", lo=1.0, hi=2.0, open_lo=True),
-    "particles": Param(20000, int, "particles (paper: ≈250 000)", lo=500, hi=10**8),
+    "particles": Param(20000, int, "particles in the box lx × 1 (paper: ≈250 000, box not given)", lo=500,
+                       hi=10**8),
     "t_end": Param(2.0, float, "end time", lo=0.0, open_lo=True),
 }
 
 
 def _khi_validate(p):
-    k = 1.0 / p["wavelength"]
-    if abs(k - round(k)) > 1e-9:
-        raise ConfigError(f"wavelength={p['wavelength']} must divide the periodic length 1")
+    k = p["lx"] / p["wavelength"]
+    if abs(k - round(k)) > 1e-9 or round(k) < 1:
+        raise ConfigError(f"wavelength={p['wavelength']} must divide the periodic length lx={p['lx']}")
     v = 0.5 * p["shear"]
     if v >= 1:
         raise ConfigError("shear/2 must be < 1")
 
 
 def _khi_build(p) -> Setup:
-    dx = lattice.spacing_for_count(1.0, p["particles"])
-    hh = KHI_HALF_HEIGHT
-    x, dxx, dyy = lattice.triangular_box(0.0, 1.0, -hh, hh, dx, periodic_y=True)
+    lx, hh = p["lx"], KHI_HALF_HEIGHT
+    dx = lattice.spacing_for_count(lx * 2.0 * hh, p["particles"])
+    x, dxx, dyy = lattice.triangular_box(0.0, lx, -hh, hh, dx, periodic_y=True)
     m = len(x)
     v = 0.5 * p["shear"]
     vel = np.zeros((m, 2))
@@ -114,11 +117,11 @@ def _khi_build(p) -> Setup:
     vel[:, 1] = np.where(seed, p["amplitude"] * np.sin(2 * np.pi * x[:, 0] / p["wavelength"]), 0.0)
     lorentz = 1.0 / np.sqrt(1.0 - np.sum(vel ** 2, axis=1))
     nu = p["n"] * lorentz * dxx * dyy
-    walls = Walls(2, [((-10.0, -hh), (11.0, -hh), (0, 1)), ((-10.0, hh), (11.0, hh), (0, -1))],
+    walls = Walls(2, [((-10.0, -hh), (lx + 10.0, -hh), (0, 1)), ((-10.0, hh), (lx + 10.0, hh), (0, -1))],
                   infinite=(0, 1))
     return Setup(dim=2, vdim=2, x=x, vel=vel, p=np.full(m, p["p"]), nu=nu, kind=np.full(m, FLUID, np.int32),
-                 h0=np.full(m, dxx), boundaries=[Periodic(2, ((0.0, 1.0), (-hh, hh)), axes=(0,)), walls],
-                 box=((0.0, 1.0), (-hh, hh)))
+                 h0=np.full(m, dxx), boundaries=[Periodic(2, ((0.0, lx), (-hh, hh)), axes=(0,)), walls],
+                 box=((0.0, lx), (-hh, hh)))
 
 
 def _khi_sound_speed(p) -> float:

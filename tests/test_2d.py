@@ -213,6 +213,20 @@ def test_khi_fit_window():
     assert t_stop == pytest.approx(0.9 / 0.74535599, rel=1e-6)
 
 
+def test_khi_box_of_one_wavelength_is_a_slice_of_the_default_box(ti_f64):
+    """lx = λ with a third of the particles: the same lattice spacing and the same seeded state
+    as the default three-wavelength box (so a one-wavelength run is a cheaper run at the same
+    resolution), and the periodic image closes the box at x = lx."""
+    scene = get_scene("khi2d")
+    big = scene.build(scene.resolve({"particles": 6000}))
+    one = scene.build(scene.resolve({"particles": 2000, "lx": 1.0 / 3.0}))
+    assert one.box[0] == (0.0, pytest.approx(1.0 / 3.0))
+    assert one.h0[0] == pytest.approx(big.h0[0], rel=2e-2)
+    assert len(one.x) == pytest.approx(len(big.x) / 3, rel=2e-2)
+    assert np.max(np.abs(one.vel[:, 1])) == pytest.approx(np.max(np.abs(big.vel[:, 1])), rel=1e-2)
+    assert np.all(one.x[:, 0] < 1.0 / 3.0)
+
+
 def test_periodic_wrap_in_f32_keeps_particles_in_the_box(ti_f32):
     """Regression: the 'axis not periodic' test compared an f64 field with the f32-rounded
     literal 1e30 (f32(1e30) > 1e30), so in f32 the non-periodic axis was wrapped too."""

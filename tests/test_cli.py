@@ -66,6 +66,7 @@ BAD = [
     (["scene", "sod", "--set", "vx_l=0.8", "--set", "vt_l=0.8"], ["vx_l", "vt_l"]),  # a bad combination
     (["scene", "sod", "--set", "x0=0.7"], ["x0"]),
     (["scene", "jet2d", "--set", "aperture=2"], ["aperture", "width"]),
+    (["scene", "khi2d", "--set", "lx=0.5"], ["wavelength", "lx"]),
     (["scene", "sod", "--t-end", "-1"], ["t_end"]),
     (["scene", "sod", "--precision", "f16"], ["precision", "f32"]),
     (["scene", "sod", "--set", "p_l=0"], ["p_l", "> 0"]),
