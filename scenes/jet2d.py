@@ -308,6 +308,11 @@ def _scene(name, description, H0, gamma_ad, t_end):
     return Scene(name=name, description=description, dim=2, params=_params(H0, gamma_ad, t_end),
                  build=build, diagnostics=diagnose, reference="method spec §7–§8", validate=_validate,
                  sample=sample, report=report,
+                 # h of the expanded gas may grow to the length 0.05 (≈ aperture/3: the cap the
+                 # default 2×10⁴ run has from h_cap = 4 initial h); a cap relative to the initial
+                 # spacing alone shrinks with resolution and stops the front's acceleration at a
+                 # fixed density ratio (max γ of jet2d_hot: 3.871 / 3.873 at 5×10⁴ / 10⁵)
+                 numerics={"h_max": 0.05},
                  movie={"field": "lorentz", "log": True, "vmin": 1.0, "vmax": max(H0 * 1.3, vmax),
                         "cmap": "plasma"})
 

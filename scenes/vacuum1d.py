@@ -6,6 +6,12 @@ particles, nothing special (SPH needs no vacuum state).  The exact solution is t
 rarefaction of §8.1 whose front moves at γ_max = cosh y_max (3.779 for the default gas).  Because
 few baryons move near the front, the fastest particle only reaches the γ above which about half a
 particle's worth of baryons lies (§8.4); the diagnostics report that prediction beside max γ.
+
+The smoothing length of the front particles grows without bound as they thin out; it is capped
+at the length ``h_max = 0.05`` (numerics), not at a multiple of the initial spacing: a relative
+cap lets the front decouple at a density that does not depend on resolution, and max γ then
+stops rising with the particle count (measured: 2.244 at 800, 1600 and 3200 particles with the
+cap at 4 initial h; 2.664 / 2.827 / 2.974 without it).
 """
 from __future__ import annotations
 
@@ -87,4 +93,8 @@ def diagnose(sim, p, a):
 
 SCENES = [Scene(name="vacuum1d", description="hot gas at rest (H0 = 11/6, Γ = 5/3) expanding into vacuum",
                 dim=1, params=PARAMS, build=build, diagnostics=diagnose, exact=exact,
-                reference="method spec §8.1, §8.4", validate=_validate)]
+                reference="method spec §8.1, §8.4", validate=_validate,
+                # h of the front particles may grow to 0.05 (a tenth of the column; 80 initial
+                # spacings at 800 particles): with only the relative cap (4 initial h) the front
+                # decoupled at a fixed density and max γ stopped at 2.244 for 800–3200 particles
+                numerics={"h_max": 0.05})]

@@ -94,6 +94,9 @@ class ImageBoundary:
         return total
 
     def ghost_capacity(self, setup, numerics) -> int:
+        # band of the gas near the walls, whose h stays near its initial value (h_cap of it); the
+        # expanded gas that may grow h up to h_max is a few per cent of the particles, covered by
+        # the factor 2 (the band is h_cap ≈ 4× wider than the images the dense gas needs)
         r = self.reach(numerics) * numerics.h_cap * float(np.max(setup.h0))
         return 2 * self._select_np(np.asarray(setup.x, float).reshape(len(setup.x), -1), r) + 256
 
@@ -192,7 +195,7 @@ class ImageBoundary:
         count = self._make(s, sim.grid, s.n_total, s.n_total, self.reach(sim.numerics))
         if count > s.capacity:
             raise BoundaryError(f"{count - s.n_real} boundary ghosts exceed the capacity "
-                                f"{s.capacity - s.n_real}; lower h_cap or the resolution")
+                                f"{s.capacity - s.n_real}; lower h_cap, h_max or the resolution")
         self.g1 = s.n_total = count
         self._refresh(s, self.g0, self.g1)
 

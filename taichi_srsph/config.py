@@ -110,6 +110,9 @@ NUMERICS = {
     "c_cd": Param(1.0, float, "C_cd of the pressure-ratio switch", lo=0.0, open_lo=True),
     "h_iterations": Param(50, int, "maximum smoothing-length iterations at t = 0", lo=1, hi=1000),
     "h_cap": Param(4.0, float, "cap on h in units of the largest initial h (free edges)", lo=1.0),
+    "h_max": Param(0.0, float, "cap on h as a length (free edges): h ≤ max(h_cap × largest initial h, h_max); "
+                   "a relative cap alone stops a vacuum front at a resolution-independent density, "
+                   "so the vacuum scenes set this (0: none)", lo=0.0),
     "dt_signal": Param(False, bool, "also limit Δt by the particle speed |v| (not in KIS25)"),
     "dt_frame": Param("lab", str, "Courant speed: lab = c_s (KIS25); comoving = sound speed relative to "
                       "the particle + neighbour approach speed (1D only)", choices=("lab", "comoving")),
@@ -137,6 +140,7 @@ class Numerics:
     c_cd: float = 1.0
     h_iterations: int = 50
     h_cap: float = 4.0
+    h_max: float = 0.0
     dt_signal: bool = False
     dt_frame: str = "lab"
     precision: str = "f64"
@@ -144,6 +148,10 @@ class Numerics:
 
     def as_dict(self) -> dict:
         return dataclasses.asdict(self)
+
+    def h_limit(self, h_initial_max: float) -> float:
+        """The largest h any particle may take: max(h_cap × largest initial h, h_max)."""
+        return max(self.h_cap * h_initial_max, self.h_max)
 
 
 def numerics_from(values: dict) -> Numerics:

@@ -88,7 +88,7 @@ class Simulation:
                 break
         self.hydro.density(self.state.n_total)
         h_max0 = self.hydro.h_range(self.state.n_real)[1]
-        self.hydro.h_max_abs[None] = self.numerics.h_cap * h_max0
+        self.hydro.h_max_abs[None] = self.numerics.h_limit(h_max0)
         # conserved variables from (n = N/γ, v, P): S = γHv, e = γH − P/N (KIS25 §1)
         host = self.state.to_numpy(["pid", "vel", "p", "N"])  # rows sorted by pid = setup rows
         v2 = np.sum(host["vel"] ** 2, axis=1)

@@ -128,12 +128,42 @@ def test_vacuum_expansion():
     r = _run("vacuum1d", particles=200)
     d = r.summary["diagnostics"]
     assert r.summary["status"] == "completed"
-    # the fastest particle reaches the γ above which half a particle's baryons lie (spec §8.4);
-    # measured 2.176 against 2.001 (+8.7 %): the front particle's own kernel smears the fan tip
-    assert abs(d["max_lorentz"] / d["max_lorentz_prediction_half_particle"] - 1.0) <= 0.10
-    assert d["max_lorentz"] < d["lorentz_front_exact"]  # never beyond the exact front γ = 3.78
-    # the initial edge is sonic (v = c_s0, spec §8.1): measured 0.4496 against 0.4538 (0.91 %)
+    # the fastest particle is at least as fast as the γ above which half a particle's baryons
+    # lie (spec §8.4; measured 2.285 against 2.001, +14 %, the same offset at 200–800 particles)
+    # and never beyond the exact front γ = 3.78
+    assert d["max_lorentz_prediction_half_particle"] < d["max_lorentz"] < d["lorentz_front_exact"]
+    # the initial edge is sonic (v = c_s0, spec §8.1): measured 0.4491 against 0.4536 (1.0 %)
     assert abs(d["v_at_origin"] / d["v_at_origin_exact"] - 1.0) <= 0.03
+
+
+def test_h_cap_is_the_larger_of_the_relative_and_the_length_cap(ti_f64):
+    """h ≤ max(h_cap × largest initial h, h_max): the relative cap alone by default, the length
+    h_max where a scene sets one (the vacuum scenes), whichever is larger."""
+    assert Numerics().h_limit(0.01) == pytest.approx(0.04)
+    assert Numerics(h_max=0.05).h_limit(0.01) == pytest.approx(0.05)
+    assert Numerics(h_max=0.05).h_limit(0.02) == pytest.approx(0.08)
+    m = 64
+    x = (np.arange(m) + 0.5) / m
+    setup = Setup(dim=1, vdim=1, x=x[:, None], vel=np.zeros((m, 1)), p=np.ones(m), nu=np.full(m, 1.0 / m),
+                  kind=np.full(m, FLUID, np.int32), h0=np.full(m, 1.0 / m), box=((0.0, 1.0),))
+    h_initial = max(Simulation(setup, Numerics(), 5.0 / 3.0).hydro.h_range(m)[1], 1e-300)
+    for num, cap in ((Numerics(), 4.0 * h_initial), (Numerics(h_max=0.5), 0.5)):
+        sim = Simulation(setup, num, 5.0 / 3.0)
+        assert sim.hydro.h_max_abs[None] == pytest.approx(cap, rel=1e-12)
+
+
+def test_vacuum_front_keeps_accelerating_with_resolution():
+    """Regression: with h capped at 4 initial spacings the front particles decoupled at a fixed
+    density ratio and max γ stopped at 2.234–2.244 from 400 particles on, whatever the count.
+    With the scene's length cap (h_max = 0.05) it rises like the half-particle prediction
+    (measured 2.285 → 2.484 for 200 → 400, prediction 2.001 → 2.172), and the resolved part of
+    the fan is right: γ of the fastest 10⁻² of the fan's baryons 1.937 against 1.932 at 400."""
+    d200 = _run("vacuum1d", particles=200).summary["diagnostics"]
+    d400 = _run("vacuum1d", particles=400).summary["diagnostics"]
+    gain = d400["max_lorentz"] - d200["max_lorentz"]
+    predicted = d400["max_lorentz_prediction_half_particle"] - d200["max_lorentz_prediction_half_particle"]
+    assert gain > 0.5 * predicted  # measured 0.199 against 0.170 (capped: 0.056)
+    assert abs(d400["lorentz_at_fraction_0.01"] / d400["lorentz_at_fraction_0.01_exact"] - 1.0) <= 0.03
 
 
 def test_strong_blast_completes():

@@ -32,7 +32,7 @@ def cases():
     yield "strong_blast", {}
     for vl, vr in [(a, b) for a in VTS for b in VTS]:
         yield "tangential", {"vt_l": vl, "vt_r": vr}
-    for n in (200, 400, 800):
+    for n in (200, 400, 800, 1600, 3200):
         yield "vacuum1d", {"particles": n}
     for v in V_LS:
         yield "ultra_shock", {"vx_l": v}
