@@ -11,7 +11,7 @@ The smoothing length of the front particles grows without bound as they thin out
 at the length ``h_max = 0.05`` (numerics), not at a multiple of the initial spacing: a relative
 cap lets the front decouple at a density that does not depend on resolution, and max γ then
 stops rising with the particle count (measured: 2.244 at 800, 1600 and 3200 particles with the
-cap at 4 initial h; 2.664 / 2.827 / 2.974 without it).
+cap at 4 initial h; 2.664 / 2.827 / 2.974 with h ≤ 0.05).
 """
 from __future__ import annotations
 
