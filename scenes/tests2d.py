@@ -216,8 +216,9 @@ def _khi_diagnose(sim, p, a, series=None):
             if out["tau_measured"]:
                 out["tau_relerr"] = abs(out["tau_measured"] / tau_theory - 1.0)
         out["method"] = ("least-squares fit of ln|v̂_y(k)| (Fourier mode of v_y at k = 2π/λ over |y| < 0.1, "
-                         "baryon-weighted) against t, for 1.5 τ_theory ≤ t ≤ 2(0.5 − 0.05)/c_s (after the "
-                         "seed's transient, before its sound returns from the walls) and amplitude < shear/8")
+                         f"baryon-weighted) against t, for 1.5 τ_theory ≤ t ≤ 2({KHI_HALF_HEIGHT:g} − "
+                         f"{KHI_SEED_HALF_WIDTH:g})/c_s (after the seed's transient, before its sound returns "
+                         "from the walls) and amplitude < shear/8")
     return out
 
 

@@ -278,16 +278,17 @@ class Hydro:
         n_l, p_l, u_l = self.s.n[j], self.s.p[j], vn_j
         v2, sstar = self.v2_interp(self.s.V[i], self.s.V[j], self.s.grad_V[i].dot(e), self.s.grad_V[j].dot(e), ds,
                                    self.s.h[i], self.s.h[j])
-        # monotonicity switch (KIS25 §3.4; sign per method spec §3.4: compression = I02)
-        approach = e.dot(ti.Vector([self.s.vel[j][d] - self.s.vel[i][d] for d in range(self.dim)]))
-        if ti.static(self.num.switch == "expansion"):
-            approach = -approach
-        elif ti.static(self.num.switch == "both"):
-            approach = ti.abs(approach)
-        csmin = ti.min(self.s.cs[i], self.s.cs[j])
+        # the C_cd pressure-ratio switch: read by the MUSCL switch and by dissipation=balsara
         p_jump = ti.abs(ti.log(p_r / p_l)) > self.num.c_cd * ti.static(math.log(10.0))
-        smooth = (self.num.c_shock * approach <= csmin) and not p_jump
         if ti.static(self.num.recon == "muscl"):
+            # monotonicity switch (KIS25 §3.4; sign per method spec §3.4: compression = I02)
+            approach = e.dot(ti.Vector([self.s.vel[j][d] - self.s.vel[i][d] for d in range(self.dim)]))
+            if ti.static(self.num.switch == "expansion"):
+                approach = -approach
+            elif ti.static(self.num.switch == "both"):
+                approach = ti.abs(approach)
+            csmin = ti.min(self.s.cs[i], self.s.cs[j])
+            smooth = (self.num.c_shock * approach <= csmin) and not p_jump
             if smooth:
                 if ti.static(self.num.interface == "midpoint"):
                     sstar = 0.0

@@ -22,7 +22,8 @@ from _rows import load_rows, save_rows  # noqa: E402
 SCENES = {"sod": {"n_left": 800}, "blast": {"n_left": 1000},
           "tangential": {"n_left": 400, "n_right": 400, "vt_l": 0.9, "vt_r": 0.9}}
 VARIANTS = [{}, {"switch": "expansion"}, {"switch": "both"}, {"interface": "sstar"}, {"interp": "cubic"},
-            {"interp": "mean"}, {"halfstep": False}, {"predictor": "hancock"}, {"predictor": "shift"}, {"dissipation": "balsara"}, {"recon": "first"}]
+            {"interp": "mean"}, {"halfstep": False}, {"predictor": "hancock"}, {"predictor": "shift"},
+            {"dissipation": "balsara"}, {"recon": "first"}]
 
 
 def main():

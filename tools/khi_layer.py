@@ -17,6 +17,7 @@ import sys
 import numpy as np
 
 from taichi_srsph import backend, runner
+from taichi_srsph.config import parse_set_args
 from taichi_srsph.simulation import Simulation
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -42,7 +43,7 @@ def main():
     ap.add_argument("--out", default="docs/results/khi_layer.json")
     args = ap.parse_args()
     rows = load_rows(args.out)
-    extra = dict(s.split("=", 1) for s in args.sets)
+    extra = parse_set_args(args.sets)
     times = [float(t) for t in args.times.split(",")]
     for n in (int(v) for v in args.particles.split(",")):
         over = {"particles": n, "amplitude": 0.0, **extra}
