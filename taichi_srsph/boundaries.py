@@ -37,6 +37,20 @@ class BoundaryError(RuntimeError):
     pass
 
 
+@ti.func
+def sees(s, i, j):
+    """Whether particle i interacts with particle j of state ``s``.  A wall image (gtr ≥ 0)
+    counts only for the particles in front of its own wall element — those the element imaged
+    too (the imask bit that :meth:`ImageBoundary._make` sets): at a convex lip the images of two
+    faces overlap inside the wall, and a particle seeing both was 40 % overdense (jet2d's nozzle
+    entrance).  It also makes every wall pair (i, image of j) come with its mirror partner
+    (j, image of i), so static walls do no work."""
+    ok = True
+    if s.kind[j] == GHOST and s.gtr[j] >= 0:
+        ok = ((s.imask[i] >> s.gtr[j]) & 1) == 1
+    return ok
+
+
 @ti.data_oriented
 class ImageBoundary:
     """A set of affine images, each selected by up to two slabs and one extent condition.

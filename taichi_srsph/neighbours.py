@@ -9,8 +9,8 @@ Each build
 3. sorts each cell's slice of ``order`` by particle slot, so neighbour order — and therefore every
    floating-point sum — is deterministic (two runs are bitwise identical).
 
-Neighbour loops use :meth:`Grid.cell_range` on each cell of a stencil around a particle and read
-``order[k]`` for k in that cell's slice.  :meth:`Grid.sort_particles` additionally permutes the
+Every neighbour loop is :meth:`Grid.gather`: it visits the cells of a stencil around a particle and
+hands each particle of their slices of ``order`` to a body function.  :meth:`Grid.sort_particles` additionally permutes the
 real particles into cell order (2–4× faster neighbour passes from memory locality).
 """
 
@@ -194,3 +194,16 @@ class Grid:
     def cell_range(self, c):
         f = self.flat(c)
         return self.start[f], self.start[f + 1]
+
+    @ti.func
+    def gather(self, xi, radius, body: ti.template(), i, ctx, acc):
+        """The neighbour loop of every pass: ``acc = body(i, j, ctx, acc)`` for each particle j in
+        the cells within ``radius`` of ``xi`` (i's position), cell by cell and, within a cell, by
+        slot (so every sum is taken in a fixed order).  ``body`` is a ``ti.func`` that tests its
+        own distance criterion; ``ctx`` carries what it needs from i (radii, h)."""
+        lo, hi = self.stencil(xi, radius)
+        for c in ti.grouped(ti.ndrange(*[(lo[d], hi[d] + 1) for d in ti.static(range(self.dim))])):
+            a, b = self.cell_range(c)
+            for k in range(a, b):
+                acc = body(i, self.order[k], ctx, acc)
+        return acc

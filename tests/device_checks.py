@@ -113,7 +113,7 @@ def lists(sim) -> dict:
     """Build the grid, the ghosts and the pair list of the state in ``sim`` (no step) and
     return them: cell order and starts, the ghosts' sources and images, the pair offsets and
     partners."""
-    s, g, hy = sim.state, sim.grid, sim.hydro
+    s, g, hy = sim.state, sim.grid, sim.hydro.pairs
     sim._bin()
     ncells = int(np.prod(g.shape))
     hy._count_pairs(s.n_total)
@@ -122,7 +122,7 @@ def lists(sim) -> dict:
            "src": s.src.to_numpy()[s.n_real: s.n_total], "tr": s.tr.to_numpy()[s.n_real: s.n_total],
            "imask": s.imask.to_numpy()[: s.n_real], "npair": hy.npair.to_numpy()[: s.n_total],
            "poff": hy.poff.to_numpy()[: s.n_total + 1].astype(np.int64)}
-    sim.hydro.forces(s.n_total, 1e-9)  # writes the partners
+    hy.forces(s.n_total, 1e-9)  # writes the partners
     out["pj"] = hy.pj.to_numpy()[:total]
     return out
 

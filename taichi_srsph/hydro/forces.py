@@ -1,0 +1,185 @@
+"""Pair forces (KIS25 §2.4; docs/method.md §2.5).  With r_ij = xᵢ − xⱼ, e_ij = r_ij/|r_ij|,
+K_ij = W(r, √2hᵢ)/hᵢ² + W(r, √2hⱼ)/hⱼ² and V²ᵢⱼ = ½[V²ᵢⱼ(hᵢ) + V²ᵢⱼ(hⱼ)]:
+
+    νᵢ dSᵢ/dt = Σⱼ P*ᵢⱼ V²ᵢⱼ K_ij r_ij,       νᵢ deᵢ/dt = Σⱼ P*ᵢⱼ v*ᵢⱼ |r_ij| V²ᵢⱼ K_ij.
+
+Each unordered pair is solved once, in a canonical orientation (the lower slot is the "right"
+state), into a pair list: the pairs of particle i with partners j > i are counted, the counts
+scanned into offsets (:mod:`taichi_srsph.scan`), and each pair's P*V²K and v* stored in i's slice.
+Both members then read the same two numbers with opposite signs, so Σν**S** and Σνe are conserved
+to round-off for any Δt and any h.  Pairs are those within 3√2 max(hᵢ, hⱼ) with at least one
+fluid member that see each other (:func:`taichi_srsph.boundaries.sees`); the work of a pair with
+a wall image is cancelled by its mirror partner, so static walls do no work.
+"""
+import taichi as ti
+
+from .. import backend, kernel
+from ..boundaries import sees
+from ..scan import Scan
+from ..state import FLUID
+
+R_FORCE = kernel.CUTOFF["force"]
+#: particles whose pair list (≲ 10³ pairs each) a 32-bit offset can address
+MAX_PARTICLES_I32 = 2 ** 31 // 1024
+
+
+@ti.data_oriented
+class PairList:
+    """Per pair: the partner slot j, P*V²K and v* (``capacity`` pairs)."""
+
+    def __init__(self, capacity: int, real):
+        self.capacity = capacity
+        self.pj = ti.field(ti.i32, shape=capacity)
+        self.pc = ti.field(real, shape=capacity)
+        self.pv = ti.field(real, shape=capacity)
+
+
+@ti.data_oriented
+class PairForces:
+    def __init__(self, state, grid, numerics, gamma_ad: float, solver, reconstruction):
+        self.s, self.g, self.num = state, grid, numerics
+        self.dim, self.vdim = state.dim, state.vdim
+        self.gamma_ad = float(gamma_ad)
+        self.solver = solver  # a ti.func with the registry's pair signature
+        self.recon = reconstruction
+        self.red_i = ti.field(ti.i32, shape=())
+        self.npair = ti.field(ti.i32, shape=state.capacity)
+        # pair offsets: 64-bit where the device has it (the pair count passes 2³¹ near 10⁷
+        # particles in 2D); 32-bit integers bound the particle count
+        self.offset_type = ti.i64 if backend.current().i64 else ti.i32
+        if self.offset_type == ti.i32 and state.capacity > MAX_PARTICLES_I32:
+            raise backend.BackendUnavailable(
+                f"this device has no 64-bit integers, which runs of more than {MAX_PARTICLES_I32} "
+                f"particles need for their pair list")
+        self.poff = ti.field(self.offset_type, shape=state.capacity + 1)
+        self.pair_scan = Scan(state.capacity, self.offset_type)
+        self.Sums = ti.types.struct(fS=ti.types.vector(state.vdim, state.real), fe=state.real, m=self.offset_type)
+        self.lists = None
+        self.n_pairs = 0
+
+    @property
+    def pj(self):
+        return self.lists.pj
+
+    @property
+    def pc(self):
+        return self.lists.pc
+
+    @property
+    def pv(self):
+        return self.lists.pv
+
+    @ti.func
+    def is_pair(self, i, j):
+        """Symmetric pair criterion: within 3√2·max(hᵢ, hⱼ), at least one member is fluid, and
+        each sees the other."""
+        r = self.s.x[i] - self.s.x[j]
+        rc = R_FORCE * ti.max(self.s.h[i], self.s.h[j])
+        return (r.dot(r) < rc * rc) and (self.s.kind[i] == FLUID or self.s.kind[j] == FLUID) and \
+            sees(self.s, i, j) and sees(self.s, j, i)
+
+    @ti.func
+    def reach(self, i):
+        """How far i's partners can be: the force cut-off of the widest kernel near i."""
+        return R_FORCE * ti.max(self.s.h[i], self.g.h_near(self.s.x[i]))
+
+    @ti.func
+    def pair(self, i, j, r, dt):
+        """Riemann problem between i (right state) and j (left state) along e = (xᵢ−xⱼ)/|r|.
+
+        Returns (P* V² K, v*): the momentum term is that times r, the energy term times v*|r|."""
+        ds = ti.sqrt(r.dot(r))
+        e = r / ds
+        ev = ti.Vector.zero(self.s.real, self.vdim)
+        for d in ti.static(range(self.dim)):
+            ev[d] = e[d]
+        v2, sstar = self.recon.v2_interp(self.s.V[i], self.s.V[j], self.s.grad_V[i].dot(e),
+                                         self.s.grad_V[j].dot(e), ds, self.s.h[i], self.s.h[j])
+        p_jump = self.recon.pressure_jump(self.s.p[i], self.s.p[j])
+        n_l, p_l, u_l, vt_j, n_r, p_r, u_r, vt_i = self.recon.states(i, j, e, ev, ds, sstar, p_jump, dt)
+        p_star, v_star = self.solver(n_l, p_l, u_l, vt_j, n_r, p_r, u_r, vt_i, self.gamma_ad)
+        p_star, v_star = self.recon.dissipation(i, j, p_jump, p_star, v_star, p_l, p_r, u_l, u_r)
+        r2 = ds * ds
+        K = kernel.force_weight(r2, self.s.h[i], self.dim) + kernel.force_weight(r2, self.s.h[j], self.dim)
+        return p_star * v2 * K, v_star
+
+    # ---- the three passes over i's partners -------------------------------------------------
+    @ti.func
+    def _count(self, i, j, ctx, c):
+        if j > i and self.is_pair(i, j):
+            c += 1
+        return c
+
+    @ti.func
+    def _solve(self, i, j, ctx, m):
+        dt, lists = ctx
+        if j > i and self.is_pair(i, j):
+            coef, v_star = self.pair(i, j, self.s.x[i] - self.s.x[j], dt)
+            lists.pj[m] = j
+            lists.pc[m] = coef
+            lists.pv[m] = v_star
+            m += 1
+        return m
+
+    @ti.func
+    def _gather(self, i, j, lists, acc):
+        if j != i and self.is_pair(i, j):
+            coef = 0.0
+            v_star = 0.0
+            sign = 1.0
+            rr = self.s.x[i] - self.s.x[j]
+            if j > i:
+                coef, v_star = lists.pc[acc.m], lists.pv[acc.m]
+                acc.m += 1
+            else:  # stored in j's slice: find i there
+                sign = -1.0
+                rr = self.s.x[j] - self.s.x[i]
+                q = self.poff[j]
+                end = q + self.npair[j]
+                while q < end and lists.pj[q] != i:
+                    q += 1
+                if q < end:
+                    coef, v_star = lists.pc[q], lists.pv[q]
+                else:  # cannot happen: the pair criterion is symmetric
+                    self.red_i[None] = i
+            for d in ti.static(range(self.dim)):
+                acc.fS[d] += sign * coef * rr[d]
+            acc.fe += sign * coef * v_star * ti.sqrt(rr.dot(rr))
+        return acc
+
+    @ti.kernel
+    def _count_pairs(self, count: ti.i32):
+        for i in range(count):
+            self.npair[i] = self.g.gather(self.s.x[i], self.reach(i), self._count, i, 0, 0)
+
+    @ti.kernel
+    def _solve_pairs(self, count: ti.i32, dt: float, lists: ti.template()):
+        """Riemann problem of every pair (i < j), stored at i's slice: j, P*V²K, v*."""
+        for i in range(count):
+            self.g.gather(self.s.x[i], self.reach(i), self._solve, i, (ti.cast(dt, self.s.real), lists),
+                          self.poff[i])
+
+    @ti.kernel
+    def _accumulate(self, count: ti.i32, lists: ti.template()):
+        """νᵢṠᵢ = Σⱼ P*V²K r_ij, νᵢėᵢ = Σⱼ P*v*|r_ij|V²K: each pair term read from the lower
+        slot's slice (the same numbers for i and j, with opposite signs: exact antisymmetry)."""
+        for i in range(count):
+            if self.s.kind[i] == FLUID:
+                zero = self.Sums(fS=ti.Vector.zero(self.s.real, self.vdim), fe=0.0, m=self.poff[i])
+                acc = self.g.gather(self.s.x[i], self.reach(i), self._gather, i, lists, zero)
+                self.s.dS[i] = acc.fS
+                self.s.de[i] = acc.fe
+
+    def forces(self, count: int, dt: float):
+        """Accumulate νᵢ dSᵢ/dt and νᵢ deᵢ/dt for fluid particles: count pairs, solve each
+        unordered pair once into the pair list, gather per particle."""
+        self._count_pairs(count)
+        total = self.pair_scan.exclusive(self.npair, self.poff, count, total=True)
+        if self.lists is None or total > self.lists.capacity:
+            self.lists = PairList(int(1.3 * total) + 1024, self.s.real)
+        self.n_pairs = total
+        self._solve_pairs(count, dt, self.lists)
+        self.red_i[None] = -1
+        self._accumulate(count, self.lists)
+        if self.red_i[None] >= 0:
+            raise RuntimeError(f"pair list inconsistent at slot {self.red_i[None]} (neighbour reach too short)")
