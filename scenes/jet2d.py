@@ -32,11 +32,9 @@ accelerates along the axis towards the Bernoulli limit γH = H₀.
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from taichi_srsph import diagnostics, lattice
+from taichi_srsph import analytic, diagnostics, lattice, reports
 from taichi_srsph.boundaries import Walls
 from taichi_srsph.config import ConfigError, Param
 from taichi_srsph.scene import Scene, Setup
@@ -62,18 +60,6 @@ def _params(H0, gamma_ad, t_end):
 
 def X(p):
     return p["gamma_ad"] / (p["gamma_ad"] - 1.0)
-
-
-def throat_state(H0, gamma_ad):
-    """Steady sonic throat (method spec §8.3): real root of H³ − (2−Γ)H₀²H − (Γ−1)H₀² = 0."""
-    roots = np.roots([1.0, 0.0, -(2.0 - gamma_ad) * H0 ** 2, -(gamma_ad - 1.0) * H0 ** 2])
-    H = float(max(r.real for r in roots if abs(r.imag) < 1e-9))
-    lorentz = H0 / H
-    v = math.sqrt(1.0 - 1.0 / lorentz ** 2)
-    n_ratio = ((H - 1.0) / (H0 - 1.0)) ** (1.0 / (gamma_ad - 1.0))  # isentrope
-    p_ratio = n_ratio * (H - 1.0) / (H0 - 1.0)
-    return {"H": H, "lorentz": lorentz, "v": v, "n_ratio": n_ratio, "p_ratio": p_ratio,
-            "mach": 1.0, "flux_ratio": lorentz * n_ratio * v}
 
 
 def geometry(p):
@@ -273,10 +259,10 @@ def diagnose(sim, p, a, series=None):
     feeding it has recovered to within ~2 % of H₀ (it sags while the 2D rarefaction drains the
     reservoir; measured γH/H₀ 0.92 at t = 0.5, 0.98 at 1, 0.99 at 1.5); the rarefaction returns
     from the side walls only at t ≈ 2·(width/2)/c_s0 ≈ 2.9."""
-    throat = throat_state(p["H0"], p["gamma_ad"])
+    throat = analytic.throat_state(p["H0"], p["gamma_ad"])
     t_start = 0.5 * sim.time
     out = {
-        "exact": {"throat": throat, "lorentz_1d_vacuum_limit": diagnostics.vacuum_front_lorentz(p["H0"], p["gamma_ad"]),
+        "exact": {"throat": throat, "lorentz_1d_vacuum_limit": analytic.vacuum_front_lorentz(p["H0"], p["gamma_ad"]),
                   "bernoulli_limit": p["H0"]},
         "final": sample(sim, p, a),
         "axis_profile": _axis_profile(a, p),
@@ -303,10 +289,10 @@ def diagnose(sim, p, a, series=None):
 
 
 def _scene(name, description, H0, gamma_ad, t_end):
-    vmax = 1.0 + 1.2 * (diagnostics.vacuum_front_lorentz(H0, gamma_ad) - 1.0) ** 0.5
+    vmax = 1.0 + 1.2 * (analytic.vacuum_front_lorentz(H0, gamma_ad) - 1.0) ** 0.5
     return Scene(name=name, description=description, dim=2, params=_params(H0, gamma_ad, t_end),
                  build=build, diagnostics=diagnose, reference="method spec §7–§8", validate=_validate,
-                 sample=sample, report=report,
+                 sample=sample, report=reports.jet_report,
                  # h of the expanded gas may grow to the length 0.05 (≈ aperture/3: the cap the
                  # default 2×10⁴ run has from h_cap = 4 initial h); a cap relative to the initial
                  # spacing alone shrinks with resolution and stops the front's acceleration at a
@@ -314,63 +300,6 @@ def _scene(name, description, H0, gamma_ad, t_end):
                  numerics={"h_max": 0.05},
                  movie={"field": "lorentz", "log": True, "vmin": 1.0, "vmax": max(H0 * 1.3, vmax),
                         "cmap": "plasma"})
-
-
-def report(out, p, diag):
-    """jet_diagnostics.png: opening state, ejecta Lorentz factors and axis profile; series JSON."""
-    import json
-
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    series = diag.get("series", [])
-    with open(out / "timeseries.json", "w") as fh:
-        json.dump(series, fh)
-    throat = diag["exact"]["throat"]
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
-    t = [r["t"] for r in series if r["opening"]]
-    ax = axes[0]
-    for key, ref, lab in (("mach", 1.0, "Mach γv/(γ_s c_s)"), ("lorentz", throat["lorentz"], "γ"),
-                          ("n_ratio", throat["n_ratio"], "n/n₀"), ("p_ratio", throat["p_ratio"], "P/P₀")):
-        line, = ax.plot(t, [r["opening"][key] for r in series if r["opening"]], label=lab)
-        ax.axhline(ref, color=line.get_color(), ls=":", lw=1)
-    for name, ls in (("entrance", "--"), ("exit", "-.")):
-        te = [r["t"] for r in series if r.get(name)]
-        ax.plot(te, [r[name]["mach"] for r in series if r.get(name)], color="C0", ls=ls, lw=0.8,
-                label=f"Mach at the channel {name}")
-    ts = [r["t"] for r in series if r.get("stagnation_bernoulli")]
-    ax.plot(ts, [r["stagnation_bernoulli"] for r in series if r.get("stagnation_bernoulli")], color="k", lw=0.8,
-            label="reservoir γH/H₀ (a ≤ r ≤ 2a)")
-    if diag.get("steady_opening"):
-        ax.axvspan(*diag["steady_opening"]["window"], color="0.9", zorder=0)
-    ax.set_xlabel("t"); ax.set_title("flux-weighted state in the opening (dotted: steady throat)", fontsize=10)
-    ax.legend(fontsize=7)
-    ax = axes[1]
-    te = [r["t"] for r in series if "max_lorentz" in r["ejecta"]]
-    for key, lab in (("max_lorentz", "max"), ("lorentz_fastest_0.001", "fastest 10⁻³"),
-                     ("lorentz_fastest_0.01", "fastest 10⁻²"), ("lorentz_fastest_0.1", "fastest 10⁻¹")):
-        ax.plot(te, [r["ejecta"][key] for r in series if "max_lorentz" in r["ejecta"]], label=lab)
-    ax.axhline(diag["exact"]["lorentz_1d_vacuum_limit"], color="k", ls="--", lw=1, label="1D vacuum limit")
-    ax.axhline(diag["exact"]["bernoulli_limit"], color="k", ls=":", lw=1, label="Bernoulli limit H₀")
-    ax.set_xlabel("t"); ax.set_ylabel("γ"); ax.set_title("ejecta Lorentz factor by baryon fraction")
-    ax.legend(fontsize=8)
-    ax = axes[2]
-    prof = diag.get("axis_profile", [])
-    ax.plot([r["x"] for r in prof], [r["bernoulli"] for r in prof], "o-", color="C0", label="γH/H₀")
-    ax.plot([r["x"] for r in prof], [r["lorentz"] for r in prof], "s-", color="C1", label="γ")
-    steady = (diag.get("axis_steady") or {}).get("profile", [])
-    if steady:
-        ax.plot([r["x"] for r in steady], [r["bernoulli"] for r in steady], "o", color="C0", ms=9, mfc="none",
-                label="γH/H₀, gas that left in the steady window")
-    ax.axhline(1.0, color="k", ls=":", lw=1)
-    ax.axhline(diag["exact"]["bernoulli_limit"], color="k", ls="--", lw=1)
-    ax.set_xlabel("x (axis, beyond the opening)"); ax.set_title(f"axis at t = {diag['final']['t']:.3g}")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out / "jet_diagnostics.png", dpi=90)
-    plt.close(fig)
 
 
 SCENES = [

@@ -181,10 +181,15 @@ def _shocked_medians(p, a, fields, star, trim: float = 0.15) -> dict:
     return out
 
 
-def _scene(name, description, reference_text="", numerics=None, derive=None, **defaults):
-    return Scene(name=name, description=description, dim=1, params=_params(**defaults), build=build,
+def _scene(name, description, reference_text="", numerics=None, derive=None, params=None, end_time=None,
+           **defaults):
+    """A 1D Riemann scene: ``defaults`` set the parameter table's defaults, ``params`` replaces
+    whole entries of it, ``end_time(params)`` computes the end time (default: ``t_end``)."""
+    table = {**_params(**defaults), **(params or {})}
+    extra = {} if end_time is None else {"t_end": end_time}
+    return Scene(name=name, description=description, dim=1, params=table, build=build,
                  diagnostics=diagnose, exact=exact, reference=reference_text, validate=_validate,
-                 numerics=numerics or {}, derive=derive)
+                 numerics=numerics or {}, derive=derive, **extra)
 
 
 def _tangential_t_end(p):
@@ -222,19 +227,17 @@ SCENES = [
            n_l=1.0, p_l=1000.0, n_r=1.0, p_r=0.01, n_left=900, n_right=900, equal_nu=False, t_end=0.16),
     # ultra_shock steps with the comoving Courant speed: the right shell is compressed by γ*n*/n_R
     # (up to 2.8e4) in the lab frame and the lab criterion h/c_s would need ≈ 4e7 steps, while
-    # its Lagrangian stability bound is γ*² larger (README, ultra_shock); --set dt_frame=lab for
+    # its Lagrangian stability bound is γ*² larger (docs/decisions.md); --set dt_frame=lab for
     # the paper's criterion
     _scene("ultra_shock", "ultra-relativistic colliding flow, two shocks, KIS25 test 4 (1000 | 1000)",
            "KIS25 §4.4", numerics={"dt_frame": "comoving"}, derive=_ultra_x_min, n_l=1.0, p_l=1.0,
-           vx_l=0.999999999, n_r=1.0, p_r=1.0, n_left=1000, n_right=1000, equal_nu=False, t_end=0.3),
+           vx_l=0.999999999, n_r=1.0, p_r=1.0, n_left=1000, n_right=1000, equal_nu=False, t_end=0.3,
+           params={"x_min": Param(None, float, "left end of the tube (default: 3× the left gas the left shock "
+                                  "sweeps by t_end, at least 10 right-side spacings, at most x0 − 0.5)")}),
+    # tangential: t_end follows from the exact shock speed unless given
+    _scene("tangential", "tangential-velocity blast (Pons+00 family), KIS25 test 5 (1600 | 1600)",
+           "KIS25 §4.5", n_l=1.0, p_l=1000.0, n_r=1.0, p_r=0.01, vt_l=0.9, vt_r=0.9, n_left=1600,
+           n_right=1600, equal_nu=False, end_time=_tangential_t_end,
+           params={"t_end": Param(None, float, "end time (default: when the shock reaches x = 0.2)", lo=0.0,
+                                  open_lo=True)}),
 ]
-SCENES[-1].params["x_min"] = Param(None, float, "left end of the tube (default: 3× the left gas the left "
-                                   "shock sweeps by t_end, at least 10 right-side spacings, at most "
-                                   "x0 − 0.5)")
-# tangential: t_end follows from the exact shock speed unless given
-_tan = _scene("tangential", "tangential-velocity blast (Pons+00 family), KIS25 test 5 (1600 | 1600)",
-              "KIS25 §4.5", n_l=1.0, p_l=1000.0, n_r=1.0, p_r=0.01, vt_l=0.9, vt_r=0.9, n_left=1600,
-              n_right=1600, equal_nu=False, t_end=None)
-_tan.params["t_end"] = Param(None, float, "end time (default: when the shock reaches x = 0.2)", lo=0.0,
-                             open_lo=True)
-SCENES.append(Scene(**{**_tan.__dict__, "t_end": _tangential_t_end}))

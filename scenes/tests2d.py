@@ -75,10 +75,6 @@ def _sod_diagnose(sim, p, a):
     return riemann1d.diagnose(sim, _sod_params_1d(p), a)
 
 
-def _sod_exact(p, x, t):
-    return riemann1d.exact(_sod_params_1d(p), x, t)
-
-
 # ---- khi2d ---------------------------------------------------------------------------------------
 KHI_PARAMS = {
     "n": Param(0.5, float, "rest-frame density of both layers", lo=0.0, open_lo=True),

@@ -10,14 +10,13 @@ particle's worth of baryons lies (§8.4); the diagnostics report that prediction
 The smoothing length of the front particles grows without bound as they thin out; it is capped
 at the length ``h_max = 0.05`` (numerics), not at a multiple of the initial spacing: a relative
 cap lets the front decouple at a density that does not depend on resolution, and max γ then
-stops rising with the particle count (measured: 2.244 at 800, 1600 and 3200 particles with the
-cap at 4 initial h; 2.664 / 2.827 / 2.974 with h ≤ 0.05).
+stops rising with the particle count (docs/decisions.md).
 """
 from __future__ import annotations
 
 import numpy as np
 
-from taichi_srsph import diagnostics
+from taichi_srsph import analytic, diagnostics
 from taichi_srsph.config import ConfigError, Param
 from taichi_srsph.scene import Scene, Setup
 from taichi_srsph.state import FLUID, FROZEN
@@ -58,7 +57,7 @@ def build(p) -> Setup:
 
 
 def exact(p, x, t):
-    return diagnostics.vacuum_fan(np.asarray(x) / max(t, 1e-300), p["n0"], _p0(p), p["gamma_ad"])
+    return analytic.vacuum_fan(np.asarray(x) / max(t, 1e-300), p["n0"], _p0(p), p["gamma_ad"])
 
 
 def diagnose(sim, p, a):
@@ -67,7 +66,7 @@ def diagnose(sim, p, a):
     fields = {"n": a["n"], "p": a["p"], "vx": a["vel"][:, 0]}
     ex = exact(p, x, t)
     out = {"l1": diagnostics.l1_errors(a["V"], fields, {k: ex[k] for k in ("n", "p", "vx")})}
-    lorentz, frac, fan_per_t = diagnostics.fan_fraction_above(p["n0"], _p0(p), p["gamma_ad"])
+    lorentz, frac, fan_per_t = analytic.fan_fraction_above(p["n0"], _p0(p), p["gamma_ad"])
     fan_baryons = fan_per_t * t
     nu = a["nu"]
     in_fan = x > ex["head"] * t
@@ -75,7 +74,7 @@ def diagnose(sim, p, a):
     out.update({
         "max_lorentz": float(np.max(a["lorentz"])),
         "max_lorentz_prediction_half_particle": predicted,
-        "lorentz_front_exact": diagnostics.vacuum_front_lorentz(p["H0"], p["gamma_ad"]),
+        "lorentz_front_exact": analytic.vacuum_front_lorentz(p["H0"], p["gamma_ad"]),
         "bernoulli_limit": p["H0"],
         "fan_baryons": fan_baryons,
     })

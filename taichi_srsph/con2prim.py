@@ -46,7 +46,7 @@ from typing import NamedTuple
 import numpy as np
 import taichi as ti
 
-from . import backend
+from . import backend, eos
 from .eos import conserved_np
 
 H_FLOOR_F64 = 1e-14
@@ -82,7 +82,7 @@ def solve_thermal_d(S2, d, e2, gamma_ad):
     """:func:`solve_thermal` from d = e² − 1 − S² and e² given separately, for callers that
     know d without cancellation (e.g. the HLLE pair solver, from e − 1)."""
     g = gamma_ad
-    x2 = (g / (g - 1.0)) ** 2
+    x2 = eos.x_factor(g) ** 2
     h = 0.0
     if d > 0.0:
         slack = ti.static(16.0 * _prec().ulp)  # analytic bracket ends are exact only to round-off
@@ -142,8 +142,8 @@ def primitives(S2, e, N, gamma_ad):
     h = solve_thermal(S2, e, gamma_ad)
     lorentz, H, vfac = _kinematics(S2, h)
     n = N / lorentz
-    p = n * h * (gamma_ad - 1.0) / gamma_ad
-    cs = ti.sqrt((gamma_ad - 1.0) * h / H)
+    p = eos.pressure_thermal(n, h, gamma_ad)
+    cs = eos.sound_speed_thermal(h, H, gamma_ad)
     return lorentz, H, vfac, n, p, cs
 
 

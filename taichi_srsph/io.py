@@ -136,7 +136,7 @@ def _py(value: Any) -> Any:
 
 
 @contextmanager
-def _atomic_path(path: str | os.PathLike, suffix: str) -> Iterator[str]:
+def atomic_path(path: str | os.PathLike, suffix: str) -> Iterator[str]:
     """Yield a temporary path next to ``path``; on success rename onto it, on failure delete it."""
     final = Path(path)
     final.parent.mkdir(parents=True, exist_ok=True)
@@ -211,7 +211,7 @@ def write_snapshot(path: str | os.PathLike, *, time: float, step: int, dimension
             raise ValueError(f"box_size must have at most 3 values, got {box_size!r}")
         box[: b.size] = b
 
-    with _atomic_path(path, ".tmp") as tmp:
+    with atomic_path(path, ".tmp") as tmp:
         with h5py.File(tmp, "w") as f:
             hdr = f.create_group("Header").attrs
             hdr["Time"] = float(time)
@@ -322,7 +322,7 @@ def to_jsonable(obj: Any) -> Any:
 def write_summary(path: str | os.PathLike, summary: Mapping[str, Any]) -> Path:
     """Write ``summary`` as strict JSON (indented) atomically; returns the final path."""
     text = json.dumps(to_jsonable(summary), indent=2, allow_nan=False)
-    with _atomic_path(path, ".tmp") as tmp:
+    with atomic_path(path, ".tmp") as tmp:
         with open(tmp, "w", encoding="utf-8") as fh:
             fh.write(text + "\n")
     return Path(path)

@@ -720,11 +720,11 @@ def profile_frame(x, fields: Mapping[str, np.ndarray], exact: Optional[Mapping[s
 def save_profiles(path: PathLike, x, fields: Mapping[str, np.ndarray],
                   exact: Optional[Mapping[str, np.ndarray]], time: float, title: str = "") -> Path:
     """Write ``profiles.png`` (numerical dots against exact lines) atomically; returns the path."""
-    from .io import _atomic_path
+    from .io import atomic_path
 
     names = tuple(fields)
     plot = _ProfilePlot(names, [k for k in names if exact and k in exact], (12.0, 6.75), 120)
     plot.update(x, fields, exact, time, title)
-    with _atomic_path(path, ".png") as tmp:
+    with atomic_path(path, ".png") as tmp:
         plot.fig.savefig(tmp, format="png")
     return Path(path)

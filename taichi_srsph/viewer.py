@@ -193,9 +193,9 @@ def save_png(path: Path, image) -> Path:
     """Write ``image`` as PNG to ``path`` (atomically: a complete file or none)."""
     from PIL import Image
 
-    from .io import _atomic_path
+    from .io import atomic_path
 
-    with _atomic_path(path, ".png") as tmp:
+    with atomic_path(path, ".png") as tmp:
         Image.fromarray(image).save(tmp, format="PNG")
     return Path(path)
 

@@ -50,7 +50,7 @@ import time
 
 import numpy as np
 
-from taichi_srsph import diagnostics, io
+from taichi_srsph import analytic, diagnostics, io
 from taichi_srsph.baselines import fv1d_newton
 from taichi_srsph.baselines.fv1d import SRHydro, run
 from taichi_srsph.baselines.fv1d_newton import NewtonHydro
@@ -78,8 +78,8 @@ def p_floor_of(nf, scaling):
 
 
 def exact_sr():
-    lorentz, frac, fan_per_t = diagnostics.fan_fraction_above(N0, P0, GAMMA)
-    out = {"front_lorentz": diagnostics.vacuum_front_lorentz(H0, GAMMA), "fan_baryons": fan_per_t * T_END}
+    lorentz, frac, fan_per_t = analytic.fan_fraction_above(N0, P0, GAMMA)
+    out = {"front_lorentz": analytic.vacuum_front_lorentz(H0, GAMMA), "fan_baryons": fan_per_t * T_END}
     for f in FRACTIONS:
         out[f"lorentz_at_fraction_{f:g}"] = float(np.interp(f, frac[::-1], lorentz[::-1]))
     return out, lorentz, frac
@@ -193,7 +193,7 @@ def newton_sph_row(particles, sph_dir):
     row["v_at_origin_over_c0"] = float(v[k] / c0)
     row["x_at_origin"] = float(x[k])
     # the relativistic fan for the same H₀ differs from the Newtonian one by O(c_s0²)
-    sr = diagnostics.vacuum_fan(x[fluid] / t, N0, N0 * (H0_NEWTON - 1.0) / X, GAMMA)
+    sr = analytic.vacuum_fan(x[fluid] / t, N0, N0 * (H0_NEWTON - 1.0) / X, GAMMA)
     nw = fv1d_newton.vacuum_fan(x[fluid] / t, N0, c0 * c0 * N0 / GAMMA, GAMMA)
     row["max_sr_minus_newton_fan_over_c0"] = float(np.max(np.abs(sr["vx"] - nw["vx"])) / c0)
     return row, x[fluid], v[fluid], c0, t
@@ -208,7 +208,7 @@ def figure(path, ex_curve, grid_runs, sph_snaps, newton_runs, newton_sph):
     lorentz, frac = ex_curve
     fig, ax = plt.subplots(2, 2, figsize=(11, 8.5))
     xs = np.linspace(-0.5, 1.0, 3001)
-    fan = diagnostics.vacuum_fan(xs / T_END, N0, P0, GAMMA)
+    fan = analytic.vacuum_fan(xs / T_END, N0, P0, GAMMA)
     colours = plt.cm.viridis(np.linspace(0.0, 0.85, len(grid_runs)))
     ax[0, 0].plot(xs, fan["lorentz"] * (fan["n"] > 0) + (fan["n"] == 0), "k-", lw=2, label="exact fan")
     ax[0, 1].semilogy(xs, np.maximum(fan["n"], 1e-30), "k-", lw=2, label="exact fan")
@@ -220,7 +220,7 @@ def figure(path, ex_curve, grid_runs, sph_snaps, newton_runs, newton_sph):
         in_fan = (r.x > -sound_speed(H0) * r.t) & (r.n > 10 * nf)
         order = np.argsort(r.lorentz[in_fan])[::-1]
         nu = (r.U[0] * (r.x[1] - r.x[0]))[in_fan][order]
-        ax[1, 0].loglog(np.cumsum(nu) / (diagnostics.fan_fraction_above(N0, P0, GAMMA)[2] * r.t),
+        ax[1, 0].loglog(np.cumsum(nu) / (analytic.fan_fraction_above(N0, P0, GAMMA)[2] * r.t),
                         r.lorentz[in_fan][order], "-", color=c, lw=1, label=lab)
     for (n, snap), mk in zip(sph_snaps, ("o", "s", "^")):
         a = snap.particles
@@ -229,7 +229,7 @@ def figure(path, ex_curve, grid_runs, sph_snaps, newton_runs, newton_sph):
         ax[0, 1].semilogy(x, a["Densities"], mk, ms=2.5, mfc="none", color="C3", label=f"SPH {n}")
         in_fan = x > -sound_speed(H0) * snap.time
         order = np.argsort(W[in_fan])[::-1]
-        fanb = diagnostics.fan_fraction_above(N0, P0, GAMMA)[2] * snap.time
+        fanb = analytic.fan_fraction_above(N0, P0, GAMMA)[2] * snap.time
         ax[1, 0].loglog(np.cumsum(a["BaryonNumbers"][in_fan][order]) / fanb, W[in_fan][order], mk, ms=3,
                         mfc="none", color="C3", label=f"SPH {n}")
     ax[0, 0].set(xlabel="x", ylabel="γ", title=f"SR, t = {T_END} (grid Δx = SPH spacing at 400)", xlim=(-0.3, 0.4))

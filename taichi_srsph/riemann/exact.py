@@ -49,7 +49,7 @@ import numpy as np
 import taichi as ti
 from taichi.lang import impl
 
-from .. import fmath
+from .. import eos, fmath
 from . import register
 
 # --- compile-time settings --------------------------------------------------------------------
@@ -140,7 +140,7 @@ def _side(n, p, vn, vt, sigma, gamma_ad):
     Returns the vector [n, p, ln p, E = H−1, φ, u = atanh(σ v^n), α = γ v^t].
     """
     eps = ti.static(_eps())
-    X = gamma_ad / (gamma_ad - 1.0)
+    X = eos.x_factor(gamma_ad)
     w = sigma * vn
     omw = ti.max(1.0 - w, 0.5 * eps)  # clamps only |v^n| rounded to 1 (f32)
     opw = ti.max(1.0 + w, 0.5 * eps)
@@ -159,7 +159,7 @@ def _integrand(phi, alpha_a, cosh_a, gamma_ad):
     r = cosh_a / (0.5 * (ep + 1.0 / ep))  # cosh φ_a / cosh φ
     alpha = alpha_a * r * r
     th = fmath.tanh(phi)
-    one_m_cs2 = 1.0 - (gamma_ad - 1.0) * th * th
+    one_m_cs2 = 1.0 - eos.sound_speed_sq_tanh(th, gamma_ad)
     f = 0.0
     if alpha <= 1.0:
         f = ti.sqrt(1.0 + alpha * alpha * one_m_cs2) / (1.0 + alpha * alpha)
@@ -222,8 +222,8 @@ def _rarefaction(x, s, gamma_ad):
 
     x = −∞ (any x ≤ −_FAR) gives the vacuum front.
     """
-    X = gamma_ad / (gamma_ad - 1.0)
-    k = 2.0 / ti.sqrt(gamma_ad - 1.0)
+    X = eos.x_factor(gamma_ad)
+    k = 2.0 / eos.sound_speed_limit(gamma_ad)
     # isentrope: z = √(H−1) ∝ p^{1/(2X)}, z_b = r z_a.  Δφ = φ_a − φ_b without cancellation:
     # Δφ = asinh(z_a √(1+z_b²) − z_b √(1+z_a²)) = asinh(z_a (1 − r²) / (√(1+z_b²) + r √(1+z_a²)))
     y = (x - s[_LNP]) / X
@@ -238,7 +238,7 @@ def _rarefaction(x, s, gamma_ad):
     if s[_ALPHA] > 0.0:  # Pons+00 rarefaction ODE as a quadrature (module docstring)
         integral = _rarefaction_integral(s[_PHI], dphi, s[_ALPHA], sq_a, gamma_ad)
         f_b = _integrand(phi_b, s[_ALPHA], sq_a, gamma_ad)
-    cs_b = ti.sqrt(gamma_ad - 1.0) * fmath.tanh(phi_b)
+    cs_b = eos.sound_speed_limit(gamma_ad) * fmath.tanh(phi_b)
     return -k * integral, f_b * cs_b / gamma_ad  # du/d ln p = F c_s / Γ
 
 
@@ -247,7 +247,7 @@ def _shock(x, s, gamma_ad):
     """Jump u_b − u_a > 0 across a shock to x = ln p_b > ln p_a (module docstring)."""
     eps = ti.static(_eps())
     tiny = ti.static(_tiny())
-    X = gamma_ad / (gamma_ad - 1.0)
+    X = eos.x_factor(gamma_ad)
     n_a, p_a, e_a = s[_N], s[_P], s[_E]
     h_a = 1.0 + e_a
     p_b = fmath.exp(x)  # p_a e^{x − ln p_a} keeps Δp exact for weak shocks, unless it overflows
@@ -323,8 +323,8 @@ def solve_iter(n_l, p_l, vn_l, vt_l, n_r, p_r, vn_r, vt_r, gamma_ad):
     x_next = x_min
     first, probe, try_guess, vacuum = True, False, True, False
     # two-rarefaction estimate with the cold-gas law φ ∝ p^κ, κ = 1/(2X) (cf. Toro's TRRS)
-    kappa = 0.5 * (gamma_ad - 1.0) / gamma_ad
-    big_phi = sl[_PHI] + sr[_PHI] - 0.5 * ti.sqrt(gamma_ad - 1.0) * s0
+    kappa = eos.isentrope_exponent(gamma_ad)
+    big_phi = sl[_PHI] + sr[_PHI] - 0.5 * eos.sound_speed_limit(gamma_ad) * s0
     psi = (sl[_PHI] * fmath.exp(-kappa * (sl[_LNP] - x_min)) + sr[_PHI] * fmath.exp(-kappa * (sr[_LNP] - x_min)))
     guess = x_min
     guess_ok = big_phi > 0.0 and psi > 0.0

@@ -75,7 +75,7 @@ import math
 
 import taichi as ti
 
-from .. import fmath
+from .. import eos, fmath
 from . import register
 from ._pair import _eps, _tiny, below_light, hyp, mirror_symmetric
 from .exact import LNP_MAX_F32, LNP_MAX_F64, _is_f64, _log1p
@@ -89,13 +89,12 @@ def _p_max():
 def _state(n, p, vn, vt, gamma_ad):
     """(W = nH(1+α²), ρ = atanh r, c = atanh v^n) of one side (module docstring)."""
     eps = ti.static(_eps())
-    x = gamma_ad / (gamma_ad - 1.0)
     omv = ti.max(1.0 - vn, 0.5 * eps)  # clamps only |v^n| rounded to 1 (f32)
     opv = ti.max(1.0 + vn, 0.5 * eps)
     w2 = omv * opv  # 1 − (v^n)²
     g = ti.max(w2 - vt * vt, eps * w2)  # 1/γ²
-    nh = n + x * p
-    cs2 = gamma_ad * p / nh
+    nh = eos.enthalpy_density(n, p, gamma_ad)
+    cs2 = eos.sound_speed_sq(nh, p, gamma_ad)
     cg = cs2 * g
     r = ti.min(ti.sqrt(cg / (cg + (1.0 - cs2) * w2)), 1.0 - eps)
     rho = 0.5 * _log1p(2.0 * r / (1.0 - r))

@@ -56,7 +56,7 @@ with either velocity completes.  Sod and the standard blast wave run fine (docs/
 import taichi as ti
 
 from . import register
-from .. import con2prim
+from .. import con2prim, eos
 from ._pair import _eps, _tiny, below_light, mirror_symmetric
 
 
@@ -68,7 +68,7 @@ _P, _V, _QP, _QM, _D, _M, _MT, _TAU = range(8)
 def _side(n, p, vn, vt, gamma_ad):
     """[p, v^n, λ+ − v^n, v^n − λ−, D, m_n, m_t, τ] of one state."""
     eps = ti.static(_eps())
-    x = gamma_ad / (gamma_ad - 1.0)
+    x = eos.x_factor(gamma_ad)
     omv = ti.max(1.0 - vn, 0.5 * eps)
     opv = ti.max(1.0 + vn, 0.5 * eps)
     w2 = omv * opv  # 1 − (v^n)²
@@ -77,8 +77,8 @@ def _side(n, p, vn, vt, gamma_ad):
     if g < eps * w2:  # |v| rounded to 1: keep a consistent state at the largest γ we allow
         g = eps * w2
         v2 = 1.0 - g
-    nh = n + x * p
-    cs2 = gamma_ad * p / nh
+    nh = eos.enthalpy_density(n, p, gamma_ad)
+    cs2 = eos.sound_speed_sq(nh, p, gamma_ad)
     cg = cs2 * g
     r = ti.sqrt(cg / (cg + (1.0 - cs2) * w2))
     lor = 1.0 / ti.sqrt(g)
@@ -109,7 +109,7 @@ def core(n_l, p_l, vn_l, vt_l, n_r, p_r, vn_r, vt_r, gamma_ad):
         big_h = 1.0 + h
         w = ti.sqrt(big_h * big_h + s2)  # γH
         n = sd / width * big_h / w  # D_hll / γ
-        p_star = n * h * (gamma_ad - 1.0) / gamma_ad
+        p_star = eos.pressure_thermal(n, h, gamma_ad)
         v_star = s_n / w
     return p_star, below_light(v_star)
 
