@@ -301,7 +301,8 @@ class Walls(ImageBoundary):
 
     @ti.kernel
     def _no_crossing(self, s: ti.template(), n: ti.i32, dt: ti.f64) -> ti.i32:
-        """Reflect a particle that moved from the fluid side of a segment to behind it."""
+        """Reflect a particle that moved from the fluid side of a segment to behind it (its start
+        xⁿ = x − vΔt, with vel the velocity of that move, which :meth:`Hydro.update` leaves there)."""
         hits = 0
         for i in range(n):
             if s.kind[i] == FLUID:

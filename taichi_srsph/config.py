@@ -100,6 +100,10 @@ NUMERICS = {
     "dissipation": Param("full", str, "Riemann-solver dissipation per pair: full (KIS25), or balsara: p*, v* "
                          "blended towards the pair means by f = |∇·v|/(|∇·v|+|∇×v|) except across pressure jumps "
                          "(Balsara 1995; not in KIS25; see README khi2d)", choices=("full", "balsara")),
+    "drift": Param("trapezoid", str, "position update: euler xⁿ⁺¹ = xⁿ + vⁿΔt (KIS25 §5), or trapezoid "
+                   "xⁿ⁺¹ = xⁿ + ½(vⁿ + vⁿ⁺¹)Δt (I02's time-centred ẋ; with the half-step states neutral "
+                   "for sound waves, where euler amplifies them by √(1 + (ωΔt)²/2) per step)",
+                   choices=("euler", "trapezoid")),
     "switch": Param("compression", str, "sign of the C_shock monotonicity switch (method spec §3.4)",
                     choices=("compression", "expansion", "both")),
     "interface": Param("midpoint", str, "interface position for MUSCL states", choices=("midpoint", "sstar")),
@@ -131,6 +135,7 @@ class Numerics:
     halfstep: bool = True
     predictor: str = "hancock"
     dissipation: str = "full"
+    drift: str = "trapezoid"
     switch: str = "compression"
     interface: str = "midpoint"
     cfl: float = 0.3

@@ -496,20 +496,36 @@ class Hydro:
         if self.red_i[None] >= 0:
             raise RuntimeError(f"pair list inconsistent at slot {self.red_i[None]} (neighbour reach too short)")
 
-    # ---- forward Euler (KIS25 §5) ----------------------------------------------------------------
+    # ---- update (KIS25 §5) ---------------------------------------------------------------------
     @ti.kernel
     def update(self, count: ti.i32, dt: ti.f64):
-        """Sᵢ += Δt(νṠ)ᵢ/νᵢ, eᵢ += Δt(νė)ᵢ/νᵢ, xᵢ += vᵢⁿ Δt (fluid particles).
+        """Sᵢ += Δt(νṠ)ᵢ/νᵢ, eᵢ += Δt(νė)ᵢ/νᵢ (forward Euler, KIS25 §5), then the positions:
 
-        Frozen buffer particles keep their state and drift with their velocity."""
+        * ``drift=euler`` (KIS25 §5): xᵢ += vᵢⁿ Δt;
+        * ``drift=trapezoid``: xᵢ += ½(vᵢⁿ + vᵢⁿ⁺¹) Δt, with vⁿ⁺¹ = v(Sⁿ⁺¹, eⁿ⁺¹) (the per-baryon
+          S and e fix v without N, :mod:`con2prim`): I02's time-centred ẋ + ½Δẋ.
+
+        With the half-step states the forces are centred at tⁿ⁺½, and for a sound wave of
+        frequency ω (z = ωΔt) the Euler drift amplifies the displacement–velocity pair by
+        √(1 + z²/2) per step, the trapezoid by exactly 1 (a velocity-Verlet pair).  Frozen buffer
+        particles keep their state and drift with their (constant) velocity."""
         for i in range(count):
             dtr = ti.cast(dt, self.s.real)
             if self.s.kind[i] == FLUID:
                 self.s.S[i] += dtr * self.s.dS[i] / self.s.nu[i]
                 self.s.e[i] += dtr * self.s.de[i] / self.s.nu[i]
             if self.s.kind[i] != GHOST:
+                u = self.s.vel[i]
+                if ti.static(self.num.drift == "trapezoid"):
+                    if self.s.kind[i] == FLUID:
+                        S = self.s.S[i]
+                        _, _, vfac, _, _, _ = con2prim.primitives(S.dot(S), self.s.e[i], self.s.N[i], self.gamma_ad)
+                        u = 0.5 * (u + vfac * S)
+                        # until the next primitive recovery vel holds the velocity the particle
+                        # moved with (the walls' crossing test reconstructs xⁿ from it)
+                        self.s.vel[i] = u
                 for d in ti.static(range(self.dim)):
-                    self.s.x[i][d] += dtr * self.s.vel[i][d]
+                    self.s.x[i][d] += dtr * u[d]
 
     @ti.kernel
     def _h_range(self, count: ti.i32):

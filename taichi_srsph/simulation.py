@@ -1,8 +1,9 @@
 """Wiring of one SRGSPH run: state + grid + hydro passes + boundary hooks.
 
 One step (design.md §1): grid binning and reordering → boundary ghosts → h from V*_p (previous h)
-→ V_p, N → primitive recovery → Δt → gradients → pair Riemann problems and forces → forward Euler
-update → boundary post-step hooks.  ``step()`` advances once; ``run()`` loops with callbacks.
+→ V_p, N → primitive recovery → Δt → gradients → pair Riemann problems and forces → update
+(forward Euler for S and e, positions by the ``drift`` rule) → boundary post-step hooks.
+``step()`` advances once; ``run()`` loops with callbacks.
 """
 from __future__ import annotations
 

@@ -14,7 +14,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENES = ("sod", "blast", "strong_blast", "ultra_shock", "tangential", "vacuum1d", "riemann1d", "jet2d",
-          "jet2d_hot", "sod2d", "khi2d")
+          "jet2d_hot", "sod2d", "khi2d", "sound1d")
 
 
 def cli(*args, timeout=300):
@@ -58,6 +58,8 @@ BAD = [
     (["scene", "sod", "--set", "frames=1"], ["frames", ">= 2"]),
     (["scene", "sod", "--set", "halfstep=maybe"], ["halfstep", "true or false"]),
     (["scene", "sod", "--set", "predictor=rk4"], ["predictor", "shift, hancock"]),
+    (["scene", "sod", "--set", "drift=leapfrog"], ["drift", "euler, trapezoid"]),
+    (["scene", "sound1d", "--set", "modes=200"], ["modes=200", "400 particles"]),
     (["scene", "khi2d", "--set", "dt_frame=comoving"], ["dt_frame=comoving", "1D"]),
     (["scene", "sod", "--set", "interp=quadratic"], ["interp", "linear, cubic, mean"]),
     (["scene", "sod", "--set", "riemann=foo"], ["riemann", "exact"]),

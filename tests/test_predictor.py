@@ -53,14 +53,17 @@ def test_hancock_rates_limits():
     assert ndot == 0.0 and pdot == 0.0 and not a.any()
 
 
-def test_time_centred_states_beat_euler_on_sod():
-    """sod at 400 | 50: both half-step predictors lower L1(P) against plain Euler states
-    (measured at 800 | 100: shift 0.00302, hancock 0.00299, off 0.00538; tools/decisions.py)."""
+@pytest.mark.parametrize("drift, bound", [("euler", 0.8), ("trapezoid", 0.9)])
+def test_time_centred_states_beat_euler_on_sod(drift, bound):
+    """sod at 400 | 50: both half-step predictors lower L1(P) against plain Euler states.  With the
+    Euler drift (KIS25) measured at 800 | 100: shift 0.00302, hancock 0.00299, off 0.00538
+    (tools/decisions.py).  The trapezoid drift already time-centres the positions, so the states'
+    half step gains less: at 400 | 50 shift 0.00511, hancock 0.00512, off 0.00639."""
     l1 = {}
     for name, over in {"off": {"halfstep": False}, "shift": {"predictor": "shift"},
                        "hancock": {"predictor": "hancock"}}.items():
-        s = runner.run_scene("sod", {"n_left": 400, "frames": 2, **over}, quiet=True).summary
+        s = runner.run_scene("sod", {"n_left": 400, "frames": 2, "drift": drift, **over}, quiet=True).summary
         assert s["status"] == "completed"
         l1[name] = s["diagnostics"]["l1"]["p"]
-    assert l1["shift"] < 0.8 * l1["off"], l1
-    assert l1["hancock"] < 0.8 * l1["off"], l1
+    assert l1["shift"] < bound * l1["off"], l1
+    assert l1["hancock"] < bound * l1["off"], l1

@@ -6,8 +6,8 @@ Runs sod (n_left=800), blast (n_left=1000) and tangential (vt 0.9/0.9, 400|400) 
 option changed at a time from the defaults, and records L1 errors, star-plateau errors, steps and
 wall time.  Options: switch sign (compression/expansion/both), MUSCL interface (midpoint/sstar),
 V² interpolation (linear/cubic/mean), time order (halfstep on = I02 shift, or the Hancock
-predictor; off = plain Euler), the Balsara-limited dissipation, first-order reconstruction as the
-baseline.  Rows already in the
+predictor; off = plain Euler), the position update (drift euler/trapezoid), the Balsara-limited
+dissipation, first-order reconstruction as the baseline.  Rows already in the
 output file are kept (the study resumes).
 """
 import argparse
@@ -23,7 +23,7 @@ SCENES = {"sod": {"n_left": 800}, "blast": {"n_left": 1000},
           "tangential": {"n_left": 400, "n_right": 400, "vt_l": 0.9, "vt_r": 0.9}}
 VARIANTS = [{}, {"switch": "expansion"}, {"switch": "both"}, {"interface": "sstar"}, {"interp": "cubic"},
             {"interp": "mean"}, {"halfstep": False}, {"predictor": "hancock"}, {"predictor": "shift"},
-            {"dissipation": "balsara"}, {"recon": "first"}]
+            {"drift": "euler"}, {"drift": "trapezoid"}, {"dissipation": "balsara"}, {"recon": "first"}]
 
 
 def main():
