@@ -115,7 +115,8 @@ def exact(p, x, t):
 
 
 def diagnose(sim, p, a):
-    """L1 errors and star-plateau medians against the exact solution at the final time."""
+    """L1 errors, star-plateau medians and scatter against the exact solution at the final time
+    (definitions in :mod:`taichi_srsph.diagnostics`)."""
     t = sim.time
     x = a["x"][:, 0]
     vt = np.abs(a["vel"][:, 1]) if a["vel"].shape[1] > 1 else np.zeros_like(x)
@@ -133,7 +134,8 @@ def diagnose(sim, p, a):
         n, pr, vx, _ = reference.sample(left, right, p["gamma_ad"], xis)
         return {"n": n, "p": pr, "vx": vx}
 
-    out["plateaus"] = diagnostics.plateau_medians(xi, fields, windows, exact_at)
+    out["plateaus"] = diagnostics.plateau_medians(xi, fields, windows, exact_at,
+                                                  diagnostics.plateau_windows(star, diagnostics.SCATTER_TRIM))
     out["shocked"] = _shocked_medians(p, a, fields, star)
     out["max_lorentz"] = float(np.max(a["lorentz"]))
     # the unshocked inflow must keep its Lorentz factor (measured failure: ultra_shock at
@@ -176,7 +178,7 @@ def _shocked_medians(p, a, fields, star, trim: float = 0.15) -> dict:
         for q, exact_value in (("n", n_exact), ("p", star.p_star), ("vx", star.v_star)):
             entry[q] = float(np.median(fields[q][sel])) if len(sel) else None
             entry[q + "_exact"] = float(exact_value)
-            if entry[q] is not None:
+            if entry[q] is not None and exact_value != 0:
                 entry[q + "_relerr"] = abs(entry[q] / exact_value - 1.0)
         out[side] = entry
     return out
