@@ -101,8 +101,9 @@ NUMERICS = {
                          "blended towards the pair means by f = |∇·v|/(|∇·v|+|∇×v|) except across pressure jumps "
                          "(Balsara 1995; not in KIS25; see README khi2d)", choices=("full", "balsara")),
     "drift": Param("trapezoid", str, "position update: euler xⁿ⁺¹ = xⁿ + vⁿΔt (KIS25 §5), or trapezoid "
-                   "xⁿ⁺¹ = xⁿ + ½(vⁿ + vⁿ⁺¹)Δt (I02's time-centred ẋ; with the half-step states neutral "
-                   "for sound waves, where euler amplifies them by √(1 + (ωΔt)²/2) per step)",
+                   "xⁿ⁺¹ = xⁿ + ½(vⁿ + vⁿ⁺¹)Δt (I02's time-centred ẋ; with the half-step states a sound mode "
+                   "of frequency ω keeps its amplitude, where euler amplifies it by √(1 + (ωΔt)²/2) per "
+                   "step; scene sound1d)",
                    choices=("euler", "trapezoid")),
     "switch": Param("compression", str, "sign of the C_shock monotonicity switch (method spec §3.4)",
                     choices=("compression", "expansion", "both")),

@@ -505,10 +505,12 @@ class Hydro:
         * ``drift=trapezoid``: xᵢ += ½(vᵢⁿ + vᵢⁿ⁺¹) Δt, with vⁿ⁺¹ = v(Sⁿ⁺¹, eⁿ⁺¹) (the per-baryon
           S and e fix v without N, :mod:`con2prim`): I02's time-centred ẋ + ½Δẋ.
 
-        With the half-step states the forces are centred at tⁿ⁺½, and for a sound wave of
-        frequency ω (z = ωΔt) the Euler drift amplifies the displacement–velocity pair by
-        √(1 + z²/2) per step, the trapezoid by exactly 1 (a velocity-Verlet pair).  Frozen buffer
-        particles keep their state and drift with their (constant) velocity."""
+        With the half-step states the forces are centred at tⁿ⁺½.  For one sound mode of
+        frequency ω (z = ωΔt), ξ̈ = −ω²ξ with the force taken at ξⁿ + ½Δt vⁿ, the Euler drift
+        amplifies the displacement–velocity pair by √(1 + z²/2) per step and the trapezoid by 1
+        (a velocity-Verlet pair): long waves, which the upwinding hardly damps, grow under the
+        Euler drift wherever the gas runs at the full Courant number.  Frozen buffer particles keep
+        their state and drift with their (constant) velocity."""
         for i in range(count):
             dtr = ti.cast(dt, self.s.real)
             if self.s.kind[i] == FLUID:

@@ -33,9 +33,10 @@ from taichi_srsph.riemann import literature
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _rows import load_rows, save_rows  # noqa: E402
 
-#: n_left per case: the counts where a run takes minutes at most on two cores
+#: n_left per case: the counts where a run takes minutes at most on two cores (mm03_p2: its shell,
+#: compressed 37× in the lab frame, sets Δt: 57 000 steps at 800)
 RESOLUTIONS = {"mb05_p1": (400, 800, 1600), "mb05_p2": (100, 200, 400), "mm03_p1": (400, 800, 1600),
-               "mm03_p2": (400, 800, 1600), "wall_0.9": (200, 400, 800), "sod_vt0.9": (400, 800, 1600),
+               "mm03_p2": (200, 400, 800), "wall_0.9": (200, 400, 800), "sod_vt0.9": (400, 800, 1600),
                "kis25_t5_vt0.9": (200, 400, 800)}
 QUANTITIES = ("n", "p", "vx")
 

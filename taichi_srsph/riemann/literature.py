@@ -37,6 +37,7 @@ class Case:
     right: tuple
     gamma_ad: float
     t_end: float | None  # None: when the right shock reaches x = 0.2 (KIS25 test 5)
+    numerics: dict = dataclasses.field(default_factory=dict)  # scheme settings the case needs (reasoned)
 
     def star(self) -> reference.StarState:
         return reference.star_state(self.left, self.right, self.gamma_ad)
@@ -50,7 +51,8 @@ class Case:
         """``riemann1d`` parameters of this case with ``n_left`` particles left of x = 0."""
         (nl, pl, vxl, vtl), (nr, pr, vxr, vtr) = self.left, self.right
         return {"n_l": nl, "p_l": pl, "vx_l": vxl, "vt_l": vtl, "n_r": nr, "p_r": pr, "vx_r": vxr, "vt_r": vtr,
-                "gamma_ad": self.gamma_ad, "t_end": self.end_time(), "n_left": n_left, "equal_nu": True}
+                "gamma_ad": self.gamma_ad, "t_end": self.end_time(), "n_left": n_left, "equal_nu": True,
+                **self.numerics}
 
 
 CASES = (
@@ -62,8 +64,11 @@ CASES = (
          (10.0, 40.0 / 3.0, 0.0, 0.0), (1.0, 2.0 / 3.0 * 1e-6, 0.0, 0.0), 5.0 / 3.0, 0.4),
     Case("mm03_p2", "MM03 §6 problem 2 = MB05 problem 4 (strong blast wave)", "rarefaction | shock",
          (1.0, 1000.0, 0.0, 0.0), (1.0, 0.01, 0.0, 0.0), 5.0 / 3.0, 0.4),
+    # cold gas (c_s = 0.036) closing at 1.8: the lab Courant speed c_s lets the first particles
+    # cross several spacings of each other in one step (measured: e < 0 at step 9 with 400 and
+    # 800 particles); the comoving criterion adds the neighbours' approach speed (as ultra_shock)
     Case("wall_0.9", "MM03 §6 planar shock heating (symmetric form), v = 0.9", "shock | shock (v* = 0)",
-         (1.0, 1e-3, 0.9, 0.0), (1.0, 1e-3, -0.9, 0.0), 4.0 / 3.0, 0.4),
+         (1.0, 1e-3, 0.9, 0.0), (1.0, 1e-3, -0.9, 0.0), 4.0 / 3.0, 0.4, {"dt_frame": "comoving"}),
     Case("sod_vt0.9", "MM03 Fig. 2 / Pons+00 Sod family (Γ = 1.4), v_t,L = 0.9", "rarefaction with v_t | shock",
          (1.0, 1.0, 0.0, 0.9), (0.125, 0.1, 0.0, 0.0), 1.4, 0.4),
     Case("kis25_t5_vt0.9", "KIS25 test 5 (Pons+00 blast), v_t,L = v_t,R = 0.9", "rarefaction with v_t | shock",
