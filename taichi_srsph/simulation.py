@@ -1,9 +1,9 @@
 """Wiring of one SRGSPH run: state + grid + hydro passes + boundary hooks.
 
 One step: grid binning and reordering → boundary ghosts → h from V*_p (previous h) → V_p, N →
-primitive recovery → Δt → gradients → pair Riemann problems and forces → forward Euler update →
-boundary post-step hooks.  ``step()`` advances once; ``run()`` advances to an end time with
-output handlers (:mod:`taichi_srsph.outputs`).
+primitive recovery → Δt → gradients → pair Riemann problems and forces → update (forward Euler
+for S and e, positions by the ``drift`` rule) → boundary post-step hooks.  ``step()`` advances
+once; ``run()`` advances to an end time with output handlers (:mod:`taichi_srsph.outputs`).
 """
 from __future__ import annotations
 

@@ -8,7 +8,8 @@
   monotonicity switch, the half-step predictor, Balsara dissipation;
 * :mod:`.forces` — the pair list: each unordered pair's Riemann problem once, gathered per
   particle with opposite signs;
-* :mod:`.integrator` — forward Euler and the reductions over particles.
+* :mod:`.integrator` — the update (forward Euler, positions by the drift rule) and the
+  reductions over particles.
 
 Every pass loops over neighbours with :meth:`taichi_srsph.neighbours.Grid.gather`; every choice
 of the scheme (dimension, solver, interpolation, reconstruction, switch sign) is bound at compile
@@ -39,7 +40,7 @@ class Hydro:
         self.gradient_pass = Gradients(state, grid)
         self.reconstruction = Reconstruction(state, numerics)
         self.pairs = PairForces(state, grid, numerics, gamma_ad, solver, self.reconstruction)
-        self.integrator = Integrator(state)
+        self.integrator = Integrator(state, numerics, gamma_ad)
 
     @property
     def h_max_abs(self):
