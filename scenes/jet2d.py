@@ -1,4 +1,4 @@
-"""Hot gas escaping from a reservoir through an opening into vacuum (method spec §7, §8).
+"""Hot gas escaping from a reservoir through an opening into vacuum (docs/method.md §7, §8).
 
 Geometry (2D, lengths in units where the reservoir width is ``width``):
 
@@ -25,7 +25,7 @@ The opening is the nozzle channel (width ``aperture``, length ``wall``): the sta
 opening" is flux-weighted over the whole channel; the entrance and exit planes and the sonic
 plane (where the flux-weighted Mach number crosses 1) are reported beside it.
 
-Analytic targets (method spec §8): the first gas out approaches the 1D vacuum limit
+Analytic targets (docs/method.md §8): the first gas out approaches the 1D vacuum limit
 γ_max = cosh y_max (3.779 for H₀ = 11/6, Γ = 5/3; 26.5 for H₀ = 3, Γ = 4/3); the steady outflow
 is sonic at the opening with γ* from the cubic H*³ − (2−Γ)H₀²H* − (Γ−1)H₀² = 0 (1.1528), and
 accelerates along the axis towards the Bernoulli limit γH = H₀.
@@ -291,7 +291,7 @@ def diagnose(sim, p, a, series=None):
 def _scene(name, description, H0, gamma_ad, t_end):
     vmax = 1.0 + 1.2 * (analytic.vacuum_front_lorentz(H0, gamma_ad) - 1.0) ** 0.5
     return Scene(name=name, description=description, dim=2, params=_params(H0, gamma_ad, t_end),
-                 build=build, diagnostics=diagnose, reference="method spec §7–§8", validate=_validate,
+                 build=build, diagnostics=diagnose, reference="docs/method.md §7–§8", validate=_validate,
                  sample=sample, report=reports.jet_report,
                  # h of the expanded gas may grow to the length 0.05 (≈ aperture/3: the cap the
                  # default 2×10⁴ run has from h_cap = 4 initial h); a cap relative to the initial

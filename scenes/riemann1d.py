@@ -3,9 +3,9 @@
 Particles sit on a uniform lattice on each side of x0 (cell-centred); ``equal_nu=true`` gives all
 particles the same baryon number ν and derives the right-hand spacing from the lab-density ratio
 (3200 | 400 for Sod), ``equal_nu=false`` keeps the given counts on equal-length sides and sets ν
-per side.  ``buffer`` frozen particles continue the lattice beyond each end (method spec §7: they
+per side.  ``buffer`` frozen particles continue the lattice beyond each end (docs/method.md §7: they
 keep their initial state and drift with it).  The domain is [-0.5, 0.5] with x0 = 0 unless set
-(the paper does not state it; method spec §6).  The exact solution comes from the host-side
+(the paper does not state it; docs/method.md §6).  The exact solution comes from the host-side
 reference solver (Pons, Martí & Müller 2000).
 """
 from __future__ import annotations

@@ -13,7 +13,7 @@ within 0.2 % (README, sod2d).
 v_y = A₀ sin(2πx/λ) for |y| < 0.05 (A₀ = 1/40, λ = 1/3); periodic in x over [0, 1) (three
 wavelengths; the domain is not stated in KIS25), reflecting walls at y = ±0.5.  The growth time of
 the v_y mode is fitted in the linear phase and compared with the relativistic vortex-sheet theory
-(method spec §6: τ = 0.360 for shear 0.3, 0.189 for shear 0.6).  ``--set dissipation=balsara``
+(docs/method.md §6: τ = 0.360 for shear 0.3, 0.189 for shear 0.6).  ``--set dissipation=balsara``
 drops the pair solver's upwind dissipation in shear (README, khi2d: it keeps the sheet sharp,
 but then the sheet's grid-scale modes grow fastest).
 """
@@ -125,7 +125,7 @@ def _khi_sound_speed(p) -> float:
 
 
 def khi_growth_theory(p) -> float:
-    """e-folding time τ = 1/(k Im w) of the relativistic vortex sheet (method spec §6).
+    """e-folding time τ = 1/(k Im w) of the relativistic vortex sheet (docs/method.md §6).
 
     Layers with the same n, P move at u = ±v.  In each layer the pressure perturbation decays
     as e^{−q|y|}, q = kγ√((1 − u w)² − (w − u)²/c_s²) (the rest-frame wave equation, boosted;

@@ -1,4 +1,4 @@
-"""1D expansion of hot gas at rest into vacuum (method spec §7, §8.1, §8.4).
+"""1D expansion of hot gas at rest into vacuum (docs/method.md §7, §8.1, §8.4).
 
 Gas with enthalpy per baryon H₀ (default 11/6, Γ = 5/3: P₀/n₀ = 1/3) fills [x_min, 0] on a uniform
 lattice of ``particles`` equal-ν particles, with a frozen buffer beyond x_min; x > 0 is empty — no
@@ -82,7 +82,7 @@ def diagnose(sim, p, a):
         out[f"lorentz_at_fraction_{f:g}"] = diagnostics.lorentz_at_fraction(
             a["lorentz"][in_fan], nu[in_fan], f, total=fan_baryons)
         out[f"lorentz_at_fraction_{f:g}_exact"] = float(np.interp(f, frac[::-1], lorentz[::-1]))
-    # the particle nearest the initial edge x = 0 (exact: sonic, v = c_s; spec §8.1)
+    # the particle nearest the initial edge x = 0 (exact: sonic, v = c_s; docs/method.md §8.1)
     k = int(np.argmin(np.abs(x)))
     out["v_at_origin"] = float(a["vel"][k, 0])
     out["v_at_origin_exact"] = float(ex["vx"][k])
@@ -91,7 +91,7 @@ def diagnose(sim, p, a):
 
 SCENES = [Scene(name="vacuum1d", description="hot gas at rest (H0 = 11/6, Γ = 5/3) expanding into vacuum",
                 dim=1, params=PARAMS, build=build, diagnostics=diagnose, exact=exact,
-                reference="method spec §8.1, §8.4", validate=_validate,
+                reference="docs/method.md §8.1, §8.4", validate=_validate,
                 # h of the front particles may grow to 0.05 (a tenth of the column; 80 initial
                 # spacings at 800 particles): with only the relative cap (4 initial h) the front
                 # decoupled at a fixed density and max γ stopped at 2.244 for 800–3200 particles

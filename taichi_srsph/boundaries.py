@@ -3,8 +3,8 @@
 Both are *image* boundaries: each step, every real particle (and every ghost made by an earlier
 boundary) that lies within the interaction range r of a boundary element gets an image
 x' = R x + b, v' = R v (spatial components; extra velocity components are copied), carrying the
-same n, P, h, V, N, ν.  Images enter every sum (V*_p, V_p, gradients, forces, method spec §7);
-a wall image only those of particles in front of its own segment (see ``guard``).
+same n, P, h, V, N, ν.  Images enter every sum (V*_p, V_p, gradients, forces, docs/method.md §7);
+a wall image only those of particles in front of its own segment (see ``marks_images``).
 
 * :class:`Periodic` — translation by ±L along an axis (and the corner images for two axes).
 * :class:`Walls` — specular reflection across wall segments (a polyline or polygon, each segment
@@ -62,9 +62,9 @@ class ImageBoundary:
     conserves_momentum = False
     #: wall images carry their element's bit (gtr), and every particle an element images gets
     #: the bit in its imask: a particle sees a wall image only if the same element imaged it
-    #: (:meth:`Hydro.sees`), so each wall pair (i, image of j) has its mirror partner
+    #: (:func:`sees`), so each wall pair (i, image of j) has its mirror partner
     #: (j, image of i) and static walls do no work
-    guard = False
+    marks_images = False
 
     def __init__(self, dim: int, images: list):
         self.dim = dim
@@ -169,7 +169,7 @@ class ImageBoundary:
                     s.src[m] = i
                     s.tr[m] = k
                     s.gtr[m] = -1
-                    if ti.static(self.guard):
+                    if ti.static(self.marks_images):
                         s.gtr[m] = self.bit0 + k
                         s.imask[i] |= 1 << (self.bit0 + k)
                     s.kind[m] = GHOST
@@ -294,13 +294,13 @@ class Periodic(ImageBoundary):
 
 
 class Walls(ImageBoundary):
-    guard = True
-    conserves_energy = True  # static walls do no work (every wall pair has its mirror partner); they do exert forces
-
     """Reflecting walls: ``segments`` is a list of (p0, p1, normal_into_fluid[, depth]) — depth is
     the wall's thickness behind the segment, beyond which no ghost is placed (so images of gas on
     one side of a thin wall never reach the other side); ``corners`` a list of (point, n1, n2)
     concave corners (interior angle 90°) that get a point-reflection image."""
+
+    marks_images = True
+    conserves_energy = True  # static walls do no work (every wall pair has its mirror partner); they do exert forces
 
     def __init__(self, dim: int, segments, corners=(), infinite=()):
         if dim != 2:

@@ -1,4 +1,4 @@
-"""Command line: a thin argparse front end over the library (design.md §2).
+"""Command line: a thin argparse front end over the library (docs/design.md §2).
 
     python -m taichi_srsph list
     python -m taichi_srsph scene NAME [--set key=value ...] [--arch ...] [--precision ...] [--restart SNAP]

@@ -1,4 +1,4 @@
-"""Primitive recovery (S, e, N) → (γ, v, H, n, P) for the ideal gas (KIS25 §4; srgsph-method.md §4).
+"""Primitive recovery (S, e, N) → (γ, v, H, n, P) for the ideal gas (KIS25 §4; docs/method.md §4).
 
 The equation
 ------------

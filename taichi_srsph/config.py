@@ -105,7 +105,7 @@ NUMERICS = {
                    "of frequency ω keeps its amplitude, where euler amplifies it by √(1 + (ωΔt)²/2) per "
                    "step; scene sound1d)",
                    choices=("euler", "trapezoid")),
-    "switch": Param("compression", str, "sign of the C_shock monotonicity switch (method spec §3.4)",
+    "switch": Param("compression", str, "sign of the C_shock monotonicity switch (docs/method.md §3.4)",
                     choices=("compression", "expansion", "both")),
     "interface": Param("midpoint", str, "interface position for MUSCL states", choices=("midpoint", "sstar")),
     "cfl": Param(0.3, float, "Courant number C_CFL", lo=0.0, hi=1.0, open_lo=True),

@@ -1,4 +1,4 @@
-"""Run outputs on disk: HDF5 snapshots and ``summary.json`` (design.md §2).
+"""Run outputs on disk: HDF5 snapshots and ``summary.json`` (docs/design.md §2).
 
 Snapshot layout (SWIFT/GADGET-like), one file per output time::
 

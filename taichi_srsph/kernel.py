@@ -15,7 +15,7 @@ from . import fmath
 SQRT_PI = math.sqrt(math.pi)
 SQRT2 = math.sqrt(2.0)
 
-#: cut-off radius of each pass, in units of the kernel width used by that pass (method spec §2.1)
+#: cut-off radius of each pass, in units of the kernel width used by that pass (docs/method.md §2.1)
 CUTOFF = {"density": 3.0, "force": 3.0 * SQRT2}
 
 
@@ -34,7 +34,7 @@ def grad_w(r, h, dim: ti.template()):
 
 @ti.func
 def force_weight(r2, h, dim: ti.template()):
-    """W(r, √2 h)/h²: one half of K_ij (method spec §2.5); W(r,√2h) = (2πh²)^{-d/2} e^{-r²/2h²}."""
+    """W(r, √2 h)/h²: one half of K_ij (docs/method.md §2.5); W(r,√2h) = (2πh²)^{-d/2} e^{-r²/2h²}."""
     hh = h * h
     norm = 0.0
     if ti.static(fmath.own()):  # no fractional powers in SPIR-V f64: (2πh²)^{d/2} from sqrt

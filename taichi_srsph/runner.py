@@ -2,7 +2,7 @@
 
 :func:`prepare` validates everything (scene name, parameters, numerics, combinations) before any
 file is written or any kernel compiled; :func:`run_scene` then initialises the backend, runs, and
-writes the outputs of design.md §2 into ``out`` (default ``runs/NAME``).
+writes the outputs of docs/design.md §2 into ``out`` (default ``runs/NAME``).
 """
 from __future__ import annotations
 

@@ -42,11 +42,11 @@ class Simulation:
         self.boundaries = list(setup.boundaries)
         bits = 0
         for b in self.boundaries:
-            if b.guard:
+            if b.marks_images:
                 b.bit0 = bits
                 bits += b.nimg
         if bits > 31:
-            raise ValueError(f"{bits} wall images exceed the 31 energy-guard bits")
+            raise ValueError(f"{bits} wall images exceed the 31 bits of the image mask (imask)")
         self.time, self.step_count, self.dt = 0.0, 0, 0.0
         self._good = None  # (time, step, dt) of the state in the device backup
         self._load(setup)

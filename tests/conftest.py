@@ -1,6 +1,6 @@
 """Shared pytest set-up: no network version check, Taichi initialised per test on demand.
 
-Fields created before a later ``ti.init`` must never be read (design.md §5), so every test that
+Fields created before a later ``ti.init`` must never be read (docs/design.md §5), so every test that
 needs Taichi asks for one of the fixtures below and creates its fields inside the test.
 """
 import os

@@ -197,7 +197,7 @@ def test_khi_growth_theory():
     tests2d = importlib.import_module(scene.build.__module__)  # taichi_srsph.scenes.tests2d
     for shear, tau in ((0.3, 0.360), (0.6, 0.189)):
         p = scene.resolve({"shear": shear})
-        # method spec §6: τ = 0.360 (relative velocity 0.3) and 0.189 (0.6), quoted to 3 digits
+        # docs/method.md §6: τ = 0.360 (relative velocity 0.3) and 0.189 (0.6), quoted to 3 digits
         assert round(tests2d.khi_growth_theory(p), 3) == tau
     # layers at ±0.95: beyond the critical shear the vortex sheet has no growing mode
     assert math.isinf(tests2d.khi_growth_theory(scene.resolve({"shear": 1.9})))

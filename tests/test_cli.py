@@ -1,4 +1,4 @@
-"""The command line (design.md §2): scene list, refusal of bad input, and the outputs of a run.
+"""The command line (docs/design.md §2): scene list, refusal of bad input, and the outputs of a run.
 
 Every call is a subprocess of ``python -m taichi_srsph`` with the repository on PYTHONPATH, as a
 user would run it from a checkout."""
@@ -162,7 +162,7 @@ def test_run_writes_summary(sod_run):
     assert s["particles"] == 112 and s["steps"] > 0 and abs(s["time"] - 0.35) <= 1e-12
     assert s["parameters"]["n_left"] == 100 and s["parameters"]["cfl"] == 0.3
     assert s["wall_seconds"] > 0 and s["particle_steps_per_second"] > 0
-    # frozen buffers do work once waves reach them: no conservation claim (design.md §2)
+    # frozen buffers do work once waves reach them: no conservation claim (docs/design.md §2)
     assert s["energy_drift"] is None and s["momentum_drift"] is None
     d = s["diagnostics"]
     assert set(d["l1"]) >= {"n", "p", "vx"} and set(d["plateaus"]) == {"left", "right"}
@@ -202,7 +202,7 @@ def test_jet2d_run(tmp_path):
     assert {"exact", "final"} <= set(s["diagnostics"])
     # static walls do no work (measured 0.0); they push, so no momentum claim
     assert s["energy_drift"] <= 1e-12 and s["momentum_drift"] is None
-    assert s["diagnostics"]["exact"]["throat"]["lorentz"] == pytest.approx(1.1528, abs=1e-4)  # spec §8.3
+    assert s["diagnostics"]["exact"]["throat"]["lorentz"] == pytest.approx(1.1528, abs=1e-4)  # docs/method.md §8.3
     assert (out / "jet_diagnostics.png").stat().st_size > 10_000
     with h5py.File(sorted(out.glob("snapshot_*.h5"))[-1], "r") as f:
         assert f["Header"].attrs["Dimension"] == 2

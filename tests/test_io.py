@@ -1,4 +1,4 @@
-"""Snapshots and summary.json: layout of design.md §2, round trips, atomic writes, clear errors."""
+"""Snapshots and summary.json: layout of docs/design.md §2, round trips, atomic writes, clear errors."""
 import json
 import math
 

@@ -1,6 +1,6 @@
 """Exact SR Riemann solver: host reference against published tables, Taichi solver against reference.
 
-Tables: method spec (docs/srgsph-method.md) §3.3 (Pons, Martí & Müller 2000, Table 1, recomputed)
+Tables: docs/method.md §3.3 (Pons, Martí & Müller 2000, Table 1, recomputed)
 and §6 (the SRGSPH test problems).  Every tolerance carries its reason.
 """
 import math
@@ -26,7 +26,7 @@ def assert_printed(value, printed):
 
 # --- reference solver against tables -------------------------------------------------------------
 
-# spec §3.3: p_L = 1000, p_R = 0.01, n_L = n_R = 1, vx = 0, Γ = 5/3
+# docs/method.md §3.3: p_L = 1000, p_R = 0.01, n_L = n_R = 1, vx = 0, Γ = 5/3
 PONS_TABLE = """
 0    0    18.5971  0.96041  0.0915518  10.4156 0 0
 0    0.9  42.8235  0.912604 0.151011   14.6126 0 0.100714
@@ -54,7 +54,7 @@ def test_reference_sod_1a():
     st = ref.star_state((1.0, 1.0, 0.0, 0.0), (0.125, 0.1, 0.0, 0.0), GAMMA)
     for value, text in [(st.p_star, "0.30891"), (st.v_star, "0.43707"), (st.n_l_star, "0.4942"),
                         (st.n_r_star, "0.2412"), (st.xi_r[0], "0.81859"), (st.xi_l[0], "-0.6901")]:
-        assert_printed(value, text)  # spec §6 table, printed digits
+        assert_printed(value, text)  # docs/method.md §6 table, printed digits
     # the rarefaction head moves at −c_sL into gas at rest: c_s² = (Γ−1)(H−1)/H, H = 1 + X p/n
     h = 1.0 + GAMMA / (GAMMA - 1.0)
     assert st.xi_l[0] == pytest.approx(-math.sqrt((GAMMA - 1.0) * (h - 1.0) / h), abs=1e-15)  # round-off
@@ -64,15 +64,15 @@ def test_reference_blasts():
     st = ref.star_state((10.0, 40.0 / 3.0, 0.0, 0.0), (1.0, 1e-6, 0.0, 0.0), GAMMA)  # 2a
     for value, text in [(st.p_star, "1.44795"), (st.v_star, "0.71402"), (st.n_l_star, "2.639"),
                         (st.n_r_star, "5.071"), (st.xi_r[0], "0.82840")]:
-        assert_printed(value, text)  # spec §6
+        assert_printed(value, text)  # docs/method.md §6
     st = ref.star_state((1.0, 1000.0, 0.0, 0.0), (1.0, 0.01, 0.0, 0.0), GAMMA)  # 3
     for value, text in [(st.p_star, "18.60"), (st.v_star, "0.960"), (st.n_l_star, "0.0916"),
                         (st.n_r_star, "10.42"), (st.xi_r[0], "0.987"), (st.xi_l[0], "-0.816"),
                         (st.xi_l[1], "0.668")]:
-        assert_printed(value, text)  # spec §6
+        assert_printed(value, text)  # docs/method.md §6
 
 
-# spec §6, test 4: left (1, 1, v_l, 0) into right (1, 1, 0, 0); two shocks, n* equal on both sides
+# docs/method.md §6, test 4: left (1, 1, v_l, 0) into right (1, 1, 0, 0); two shocks, n* equal on both sides
 TEST4_TABLE = [("0.9", "5.437", "0.6268", "2.62"), ("0.99", "19.07", "0.8676", "4.90"),
                ("0.999", "62.7", "0.9562", "8.67"), ("0.9999", "202", "0.98596", "15.2"),
                ("0.99999", "645", "0.99554", "26.8"), ("0.999999", "2050", "0.99859", "47.4"),

@@ -1,6 +1,6 @@
 """Approximate pair solvers ("hllc", "hlle", "exact_novt") against the exact solver.
 
-Published rows (Pons+00 table, KIS25 tests 1, 2, 4: method spec §3.3, §6), the textbook lab-frame
+Published rows (Pons+00 table, KIS25 tests 1, 2, 4: docs/method.md §3.3, §6), the textbook lab-frame
 formulas, the weak-wave limit, extreme pairs in f64 and f32, mirror antisymmetry, and one short SPH
 Sod run each.  Every bound is a measured number with its reason; f64 tests come first so that Taichi
 is initialised twice only.
@@ -19,7 +19,7 @@ APPROX = ("exact_novt", "hllc", "hlle")
 
 def _rows():
     rows = {}
-    for a in (0.0, 0.9, 0.99):  # Pons+00 Table 1 (spec §3.3)
+    for a in (0.0, 0.9, 0.99):  # Pons+00 Table 1 (docs/method.md §3.3)
         for b in (0.0, 0.9, 0.99):
             rows[f"pons_{a}_{b}"] = ((1.0, 1000.0, 0.0, a), (1.0, 0.01, 0.0, b))
     rows["sod"] = ((1.0, 1.0, 0.0, 0.0), (0.125, 0.1, 0.0, 0.0))  # KIS25 test 1

@@ -129,10 +129,10 @@ def test_vacuum_expansion():
     d = r.summary["diagnostics"]
     assert r.summary["status"] == "completed"
     # the fastest particle is at least as fast as the γ above which half a particle's baryons
-    # lie (spec §8.4; measured 2.285 against 2.001, +14 %, the same offset at 200–800 particles)
+    # lie (docs/method.md §8.4; measured 2.285 against 2.001, +14 %, the same offset at 200–800 particles)
     # and never beyond the exact front γ = 3.78
     assert d["max_lorentz_prediction_half_particle"] < d["max_lorentz"] < d["lorentz_front_exact"]
-    # the initial edge is sonic (v = c_s0, spec §8.1): measured 0.4491 against 0.4536 (1.0 %)
+    # the initial edge is sonic (v = c_s0, docs/method.md §8.1): measured 0.4491 against 0.4536 (1.0 %)
     assert abs(d["v_at_origin"] / d["v_at_origin_exact"] - 1.0) <= 0.03
 
 

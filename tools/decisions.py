@@ -1,4 +1,4 @@
-"""Measure the choices the paper leaves open (method spec §10) on 1D tubes.
+"""Measure the choices the paper leaves open (docs/decisions.md) on 1D tubes.
 
     python tools/decisions.py [--out docs/results/decisions.json]
 

@@ -4,7 +4,7 @@ for caps relative to the initial spacing (h_cap) and as a length (h_max).
     python tools/hcap_study.py [--particles 200,400,800,1600,3200] [--caps 4,16,64]
                                [--out docs/results/vacuum_hcap.json]
 
-One row per (particles, cap): max γ, the half-particle prediction (method spec §8.4), γ of the
+One row per (particles, cap): max γ, the half-particle prediction (docs/method.md §8.4), γ of the
 fastest 10⁻² / 10⁻³ of the fan's baryons against the exact fan, steps, wall time.  ``h_cap=C``
 rows set h_max = 0 (relative cap only, the former default); the ``h_max=0.05`` row is the
 scene's default.  Rows already in the output file are kept (the study resumes).

@@ -29,7 +29,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from validate1d import key  # noqa: E402  (same row keys as the validation study)
 
 from taichi_srsph import backend, riemann, runner  # noqa: E402
-from taichi_srsph.riemann.exact import solve_batch  # noqa: E402
+from taichi_srsph.riemann.batch import solve_batch  # noqa: E402
 
 SOLVERS = ("exact", "exact_novt", "hllc", "hlle")
 REPEATS = 5  # pair timing: best of REPEATS, solvers interleaved

@@ -6,7 +6,7 @@ Every solver is a Taichi ``@ti.func`` with one signature,
 
 taking rest-frame density, pressure, normal and (non-negative) tangential velocity of the left
 (particle j) and right (particle i) states, and returning the contact pressure and normal contact
-velocity (method spec §3.2).  A module adds one with ``@register("name")`` above ``@ti.func``;
+velocity (docs/method.md §3.2).  A module adds one with ``@register("name")`` above ``@ti.func``;
 kernels bind it at compile time (``ti.static(riemann.get(name))`` or a ``ti.template()``
 argument), never through integer codes.  :func:`solve` runs any registered solver on NumPy arrays
 through the same Taichi function the simulation uses.  The host-side exact solver and sampler
@@ -46,7 +46,7 @@ def solve(n_l, p_l, vn_l, vt_l, n_r, p_r, vn_r, vt_r, gamma_ad, solver: str = "e
     precision (:func:`taichi_srsph.backend.np_real`); initialises Taichi (cpu/f64) if needed.
     """
     from .. import backend
-    from .exact import solve_batch
+    from .batch import solve_batch
 
     func = get(solver)
     backend.ensure_init()

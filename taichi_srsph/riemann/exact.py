@@ -2,7 +2,7 @@
 
 ``solve(n_l, p_l, vn_l, vt_l, n_r, p_r, vn_r, vt_r, gamma_ad) -> (p_star, v_star)`` is called per
 particle pair inside kernels (right state = particle i, left = particle j, vt ≥ 0 magnitudes).
-It solves the problem of Pons, Martí & Müller 2000 ("Pons+00", the method spec §3.3) in the
+It solves the problem of Pons, Martí & Müller 2000 ("Pons+00", docs/method.md §3.3) in the
 default float type of ``ti.init`` (f32 or f64), and never returns NaN/inf for physical inputs
 (n, p > 0, vn² + vt² < 1).  The host reference (:mod:`.reference`) derives the formulas; here
 they are rewritten so that no step cancels catastrophically:
@@ -16,14 +16,14 @@ they are rewritten so that no step cancels catastrophically:
   under fast math too (which may reassociate left/right sums); in f64 without fast math the
   wave-frame formulation is mirror-exact by itself.
 * **Rarefaction.**  With φ = asinh √(H−1) (c_s = √(Γ−1) tanh φ, H − 1 ∝ p^{1/X} on the isentrope)
-  the rarefaction ODE of Pons+00 (spec §3.3) is the quadrature u_b = u_a − k ∫_{φ_b}^{φ_a} F dφ,
+  the rarefaction ODE of Pons+00 (docs/method.md §3.3) is the quadrature u_b = u_a − k ∫_{φ_b}^{φ_a} F dφ,
   k = 2/√(Γ−1), F = √(1+α²(1−c_s²))/(1+α²), α = A/H (see :mod:`.reference`).  v^t = 0 gives
   F = 1, the closed form of MM94 [u_b = u_a − (ψ(c_a) − ψ(c_b))].  v^t ≠ 0 uses composite
   Gauss-Legendre: panels of width ≤ ``PANEL_WIDTH`` in φ (the integrand varies on a scale of
   ~¼ in φ, where α crosses 1), ``GAUSS_NODES_F64``/``_F32`` nodes per panel (compile time),
   at most ``MAX_PANELS`` panels.  This replaces RK4: the ODE right-hand side does not depend
   on v^x, and RK4 on a quadrature is just Simpson's rule.
-* **Shock.**  Taub adiabat solved for H_b − H_a and mass flux j² (Pons+00, spec §3.3) with
+* **Shock.**  Taub adiabat solved for H_b − H_a and mass flux j² (Pons+00, docs/method.md §3.3) with
   the common factor p_b − p_a divided out (no 0/0 for weak shocks).  Eliminating V_s with
   j = γ_s n_a γ_a (V_s − v_a) and the V_s formula from the v^x_b formula leaves the rapidity jump
   across the shock in boost-invariant form,
@@ -41,8 +41,9 @@ they are rewritten so that no step cancels catastrophically:
 * **Vacuum.**  If the two full rarefactions separate (S(−∞) ≥ 0): p* = 0 and v* = the velocity
   of rapidity midway between the two vacuum fronts.
 
-The batched kernel :func:`solve_batch` runs any pair solver with this signature over NumPy
-arrays (``ti.types.ndarray()`` arguments, no fields), see :func:`taichi_srsph.riemann.solve`.
+The batched kernel :func:`taichi_srsph.riemann.batch.solve_batch` runs any pair solver with this
+signature over NumPy arrays (``ti.types.ndarray()`` arguments, no fields), see
+:func:`taichi_srsph.riemann.solve`.
 """
 
 import numpy as np
@@ -255,13 +256,13 @@ def _shock(x, s, gamma_ad):
         p_b = p_a * fmath.exp(x - s[_LNP])
     dp = p_b - p_a
     ratio = 1.0 + p_a / p_b  # (p_a + p_b)/p_b
-    # Taub adiabat (Pons+00; spec §3.3) for δH = H_b − H_a:  a δH² + B δH − C = 0, a, B, C > 0
+    # Taub adiabat (Pons+00; docs/method.md §3.3) for δH = H_b − H_a:  a δH² + B δH − C = 0, a, B, C > 0
     b = dp / (X * p_b)
     a = 1.0 - b
     big_b = 2.0 * a * h_a + b
     c = dp * h_a * ratio / n_a
     q = 2.0 * h_a * ratio / (n_a * (big_b + ti.sqrt(big_b * big_b + 4.0 * a * c)))  # δH/Δp
-    # j² = Δp / (H_a/n_a − H_b/n_b) (Pons+00; spec §3.3) with the factor Δp divided out
+    # j² = Δp / (H_a/n_a − H_b/n_b) (Pons+00; docs/method.md §3.3) with the factor Δp divided out
     den = ti.max(h_a * X / n_a - q * (2.0 * e_a + 1.0 + q * dp), eps * h_a * X / n_a)
     j2 = X * p_b / den
     j = ti.sqrt(j2)
@@ -447,18 +448,6 @@ def solve(n_l, p_l, vn_l, vt_l, n_r, p_r, vn_r, vt_r, gamma_ad):
     if self_mirror:
         v_star = 0.0
     return p_star, v_star
-
-
-@ti.kernel
-def solve_batch(solver: ti.template(), n_l: ti.types.ndarray(), p_l: ti.types.ndarray(),
-                vn_l: ti.types.ndarray(), vt_l: ti.types.ndarray(), n_r: ti.types.ndarray(),
-                p_r: ti.types.ndarray(), vn_r: ti.types.ndarray(), vt_r: ti.types.ndarray(),
-                gamma_ad: float, p_star: ti.types.ndarray(), v_star: ti.types.ndarray()):
-    """Apply the pair solver ``solver`` (a registered ti.func) to 1-D arrays of states."""
-    for i in range(n_l.shape[0]):
-        p, v = solver(n_l[i], p_l[i], vn_l[i], vt_l[i], n_r[i], p_r[i], vn_r[i], vt_r[i], gamma_ad)
-        p_star[i] = p
-        v_star[i] = v
 
 
 @ti.kernel

@@ -1,11 +1,11 @@
 """Exact SR Riemann solver with the tangential velocities neglected (registered as ``"exact_novt"``).
 
 ``solve(n_l, p_l, vn_l, vt_l, n_r, p_r, vn_r, vt_r, gamma_ad)`` returns the exact star state of the
-problem with v^t_L = v^t_R = 0 (Martí & Müller 1994; method spec §3.3 with A = 0): the same
+problem with v^t_L = v^t_R = 0 (Martí & Müller 1994; docs/method.md §3.3 with A = 0): the same
 :func:`.exact.solve` with vt set to 0, so that on both sides the wave curves are those of purely
 normal flow.  In :mod:`.exact` v^t = 0 gives α = γ v^t = 0 exactly, and the rarefaction branch
 ``if s[_ALPHA] > 0.0`` then skips the Gauss-Legendre quadrature at run time and uses the closed
-form u_b = u_a − (ψ(c_a) − ψ(c_b)) (MM94, spec §3.3: y_b = y_a ± [ψ(c_a) − ψ(c_b)]); shocks use the
+form u_b = u_a − (ψ(c_a) − ψ(c_b)) (MM94, docs/method.md §3.3: y_b = y_a ± [ψ(c_a) − ψ(c_b)]); shocks use the
 v^t = 0 Taub adiabat and mass flux (1 + α² = 1).  No other code path changes, so results for
 v^t = 0 input are bit-identical to ``"exact"`` (tested in f64), except that |v*| is capped at the
 largest float below 1 (``exact`` can return |v*| = 1.0 in f32 for |v^n| rounded to 1).

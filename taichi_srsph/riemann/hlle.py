@@ -14,7 +14,7 @@ for U = (D, m_n, m_t, τ) = (nγ, nHγ² v^n, nHγ² v^t, nHγ² − p − nγ) 
 (D v^n, m_n v^n + p, m_t v^n, m_n − D v^n).  The wave speeds are those of :mod:`.hllc` (Davis
 estimate of the fast characteristic speeds with v^t, MB05/MB06): λ± = (v^n ± r)/(1 ± v^n r),
 r² = c_s² g/(c_s² g + (1 − c_s²)(1 − (v^n)²)), g = 1/γ².  p* and v* are the primitive pressure and
-normal velocity of U_hll, recovered with the project's (S, e) → h equation (method spec §4,
+normal velocity of U_hll, recovered with the project's (S, e) → h equation (docs/method.md §4,
 :mod:`taichi_srsph.con2prim`).
 
 Why this choice

@@ -7,7 +7,7 @@ density, pressure, normal velocity and the magnitude of the tangential velocity.
 plain double-precision Python/NumPy, written for readability and accuracy (~1e-14), and is the
 reference against which the Taichi solver (:mod:`taichi_srsph.riemann.exact`) is tested.
 
-Variables used along the wave curves (method spec §3.3, srgsph-method.md):
+Variables used along the wave curves (docs/method.md §3.3):
 
 * rapidity y = atanh v^x, so that strong boosts keep full precision;
 * φ = arccosh √H = asinh √(H−1).  Along an isentrope H − 1 ∝ p^{1/X}.  φ is the sound-speed
@@ -16,7 +16,7 @@ Variables used along the wave curves (method spec §3.3, srgsph-method.md):
   stays exact for very hot (H ≫ 1) and very cold (H − 1 ≪ 1) gas;
 * A = H γ v^t, constant across rarefactions and shocks alike (Pons+00).
 
-**Rarefaction with tangential velocity.**  Pons+00 (spec §3.3):
+**Rarefaction with tangential velocity.**  Pons+00 (docs/method.md §3.3):
 dv^x/dp = ∓ 1/[n H γ² c_s √(1+g)], g = (v^t)²(ξ²−1)/(1−ξ v^x)², with ξ the characteristic speed.
 Inserting ξ and v^t = A√((1−v_x²)/(H²+A²)) the dependence on v^x cancels exactly:
 
@@ -35,7 +35,7 @@ Gauss-Legendre rules (10 nodes per panel of width ≤ 1/4 in φ; error ~1e-16).
 printed ODE directly with RK4 in ln p.
 
 **Shock.**  Taub adiabat (Pons+00) for H_b, n_b = X p_b/(H_b − 1), mass flux
-j² = −(p_a − p_b)/(H_a/n_a − H_b/n_b), shock velocity V_s, v^x_b (all as listed in spec §3.3)
+j² = −(p_a − p_b)/(H_a/n_a − H_b/n_b), shock velocity V_s, v^x_b (all as listed in docs/method.md §3.3)
 and v^t_b = A √((1−(v^x_b)²)/(H_b² + A²)) with A = H_a γ_a v^t_a.  Pons' printed v^{y,z}_b puts
 v^{y,z} inside the square root; the spec (§3.3) notes this and uses A.
 
@@ -131,7 +131,7 @@ def _k(gamma_ad):
 
 
 def _char_speed(vx, vt, cs, sign, alpha=None):
-    """Characteristic speed ξ (Pons+00; spec §3.3); ``sign`` −1 for the left wave (ξ−), +1 right.
+    """Characteristic speed ξ (Pons+00; docs/method.md §3.3); ``sign`` −1 for the left wave (ξ−), +1 right.
 
     ξ = [v^x(1−c²) ± c √((1−v²)(1−v²c²−v_x²(1−c²)))]/(1−v²c²).  With ``alpha`` = γ v^t given,
     1 − v² = (1−v_x²)/(1+α²) is used, which keeps its digits when v^t → √(1−v_x²).
@@ -236,7 +236,7 @@ def _shock(s: _Side, p_b: float) -> WaveState:
     W_s = 1.0 / math.sqrt(one_m * one_p)
     # normal velocity behind the shock (Pons+00)
     vx_b = (H_a * lor_a * s.vx + W_s * dp / j) / (H_a * lor_a + dp * (W_s * s.vx / j + 1.0 / D_a))
-    vt_b = s.A * math.sqrt((1.0 - vx_b) * (1.0 + vx_b) / (H_b**2 + s.A**2))  # A conserved (spec §3.3)
+    vt_b = s.A * math.sqrt((1.0 - vx_b) * (1.0 + vx_b) / (H_b**2 + s.A**2))  # A conserved (docs/method.md §3.3)
     return WaveState(n_b, p_b, vx_b, vt_b, math.atanh(vx_b), "shock", (V_s, V_s))
 
 
