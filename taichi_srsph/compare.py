@@ -26,7 +26,7 @@ import numpy as np
 
 from .config import ConfigError
 
-FIELDS = {"n": "Densities", "P": "Pressures", "lorentz": "LorentzFactors"}
+FIELDS = {"n": "RestFrameDensities", "P": "Pressures", "lorentz": "LorentzFactors"}
 
 
 def add_arguments(sp):

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__, backend, io
+from .boundaries import Periodic
 from .config import ConfigError, numerics_from, split_overrides
 from .scene import get as get_scene
 from .simulation import PhysicsError, Simulation
@@ -31,6 +32,8 @@ class Plan:
     quiet: bool
     restart: dict | None = None  # io.read_restart() of the snapshot a run continues from
     restart_index: int = -1
+    scene_box: tuple | None = None  # the built scene's box, one (lo, hi) per axis
+    periodic: tuple | None = None  # per axis: does a Periodic boundary wrap it
 
 
 #: parameters a restarted run may change (everything else is fixed by the snapshot)
@@ -138,16 +141,16 @@ class _Progress:
 
 
 def _snapshot_particles(sim, gamma_ad: float, fluid: bool) -> dict:
+    """The particle state io.write_snapshot turns into datasets (io.SOURCES), fluid or frozen."""
     a = sim.state.to_numpy()
     sel = (a["kind"] == FLUID) if fluid else (a["kind"] != FLUID)
-    u = (a["H"] - 1.0) / gamma_ad
-    return {
-        "Coordinates": io.pad3(a["x"][sel]), "Velocities": io.pad3(a["vel"][sel]),
-        "ParticleIDs": a["pid"][sel].astype(np.int64), "BaryonNumbers": a["nu"][sel],
-        "SmoothingLengths": a["h"][sel], "LabDensities": a["N"][sel], "Densities": a["n"][sel],
-        "Pressures": a["p"][sel], "InternalEnergies": u[sel], "LorentzFactors": a["lorentz"][sel],
-        "CanonicalMomenta": io.pad3(a["S"][sel]), "CanonicalEnergies": a["e"][sel],
-    }
+    a["u"] = (a["H"] - 1.0) / gamma_ad  # specific internal energy ε, H = 1 + Γε (ideal gas)
+    return {k: a[k][sel] for k in io.SOURCES}
+
+
+def _periodic_axes(setup) -> tuple:
+    return tuple(any(isinstance(b, Periodic) and ax in b.axes for b in setup.boundaries)
+                 for ax in range(setup.dim))
 
 
 def _flat_parameters(plan) -> dict:
@@ -218,14 +221,12 @@ class _Outputs:
         sim, plan = self.sim, self.plan
         sim.finish_primitives()  # primitives at the current positions (does not alter the run)
         path = self.out / io.snapshot_name(self.n_snap)
-        box = [list(b) for b in plan.scene_box]
-        box3 = [float(b[1] - b[0]) for b in box] + [0.0] * (3 - len(box))
         ck = sim.checkpoint()
         ck["attrs"].update(run_parameters=json.dumps(io.to_jsonable(_flat_parameters(plan))),
                            series=json.dumps(io.to_jsonable(self.series)),
                            totals_initial=json.dumps(self.totals0))
-        io.write_snapshot(path, time=sim.time, step=sim.step_count, dimension=sim.dim, box_size=box3,
-                          scene=plan.scene.name, parameters=_flat_parameters(plan),
+        io.write_snapshot(path, time=sim.time, step=sim.step_count, dimension=sim.dim, box=plan.scene_box,
+                          periodic=plan.periodic, scene=plan.scene.name, parameters=_flat_parameters(plan),
                           particles=_snapshot_particles(sim, sim.gamma_ad, True),
                           extra_header=extra_header, restart=ck)
         self.n_snap += 1
@@ -331,7 +332,7 @@ def execute(plan: Plan) -> Result:
     info = backend.init(num.arch, num.precision)
     wall0 = _time.perf_counter()
     setup = scene.build(params)
-    plan.scene_box = setup.box
+    plan.scene_box, plan.periodic = setup.box, _periodic_axes(setup)
     gamma_ad = scene.gamma_ad(params)
     t_end = float(scene.t_end(params))
     _refuse_unworkable(plan, setup, info.precision)

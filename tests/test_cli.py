@@ -116,9 +116,10 @@ def test_unavailable_gpu_arch_is_refused(tmp_path):
 
 # ---- a small 1D run ---------------------------------------------------------------------------
 SNAP_DATASETS = {  # name -> columns (None: one value per particle)
-    "Coordinates": 3, "Velocities": 3, "ParticleIDs": None, "BaryonNumbers": None, "SmoothingLengths": None,
-    "LabDensities": None, "Densities": None, "Pressures": None, "InternalEnergies": None,
-    "LorentzFactors": None, "CanonicalMomenta": 3, "CanonicalEnergies": None,
+    "Coordinates": 3, "Velocities": 3, "Masses": None, "Densities": None, "SmoothingLengths": None,
+    "InternalEnergies": None, "Pressures": None, "ParticleIDs": None, "BaryonNumbers": None,
+    "LabDensities": None, "RestFrameDensities": None, "GaussianWidths": None, "LorentzFactors": None,
+    "CanonicalMomenta": 3, "CanonicalEnergies": None,
 }
 SUMMARY_KEYS = ("scene", "parameters", "arch", "precision", "particles", "steps", "time", "wall_seconds",
                 "particle_steps_per_second", "energy_drift", "momentum_drift", "status", "diagnostics")
@@ -142,13 +143,15 @@ def test_run_writes_snapshots(sod_run):
     for path in snaps:
         with h5py.File(path, "r") as f:
             h = f["Header"].attrs
-            for k in ("Time", "Step", "Dimension", "NumPart_Total", "BoxSize", "Scene", "Code",
-                      "CodeVersion"):
+            for k in ("Time", "Step", "Dimension", "NumPart_ThisFile", "BoxSize", "Shift", "Scene",
+                      "Code", "Producer", "CodeVersion"):
                 assert k in h, (path.name, k)
-            assert h["Dimension"] == 1 and h["Scene"] == "sod" and h["Code"] == "taichi_srsph"
-            assert np.asarray(h["BoxSize"]).shape == (3,)
-            assert np.allclose(h["BoxSize"], [1.0, 0.0, 0.0])  # [-0.5, 0.5]; unused axes zero
-            n = int(h["NumPart_Total"])
+            assert h["Dimension"][0] == 1 and h["Scene"] == "sod"
+            assert h["Code"] == b"SWIFT" and h["Producer"] == b"taichi_srsph"
+            # [-0.5, 0.5] moved to [0, 1]; the unused axes as wide, the particles in their middle
+            assert np.array_equal(h["BoxSize"], [1.0, 1.0, 1.0])
+            assert np.array_equal(h["Shift"], [0.5, 0.5, 0.5])
+            n = int(h["NumPart_ThisFile"][0])
             assert n == 100 + 12  # fluid only: 100 | round(12.5) (equal ν), frozen buffers excluded
             par = f["Parameters"].attrs
             assert float(par["cfl"]) == 0.3 and int(par["n_left"]) == 100 and par["riemann"] == "exact"
@@ -156,10 +159,10 @@ def test_run_writes_snapshots(sod_run):
             for name, cols in SNAP_DATASETS.items():
                 assert name in g, (path.name, name)
                 assert g[name].shape == ((n, cols) if cols else (n,)), (name, g[name].shape)
-            assert np.all(g["Coordinates"][:, 1:] == 0) and np.all(g["Velocities"][:, 1:] == 0)
+            assert np.all(g["Coordinates"][:, 1:] == 0.5) and np.all(g["Velocities"][:, 1:] == 0)
             assert np.array_equal(np.sort(g["ParticleIDs"][()]), g["ParticleIDs"][()])
             assert np.all(g["LorentzFactors"][()] >= 1.0)
-            times.append(float(h["Time"]))
+            times.append(float(h["Time"][0]))
     # initial at t = 0, then every t_end/5, the last at t_end exactly
     assert np.allclose(times, np.linspace(0.0, 0.35, 6), rtol=0, atol=1e-12)
 
@@ -217,8 +220,11 @@ def test_jet2d_run(tmp_path):
     assert s["diagnostics"]["exact"]["throat"]["lorentz"] == pytest.approx(1.1528, abs=1e-4)  # spec §8.3
     assert (out / "jet_diagnostics.png").stat().st_size > 10_000
     with h5py.File(sorted(out.glob("snapshot_*.h5"))[-1], "r") as f:
-        assert f["Header"].attrs["Dimension"] == 2
-        assert np.all(f["PartType0/Coordinates"][:, 2] == 0)
+        assert f["Header"].attrs["Dimension"][0] == 2
+        # the unused axis: as wide as the widest used one, the particles in its middle
+        box, shift = f["Header"].attrs["BoxSize"], f["Header"].attrs["Shift"]
+        assert box[2] == max(box[:2]) and shift[2] == box[2] / 2
+        assert np.all(f["PartType0/Coordinates"][:, 2] == shift[2])
     with imageio.get_reader(out / "movie.mp4") as reader:
         frames = [f for f in reader]
     assert len(frames) == 3
@@ -270,4 +276,4 @@ def test_sigterm_finishes_outputs(tmp_path, signame):
     assert len(frames) >= 1
     snaps = sorted(out.glob("snapshot_*.h5"))
     with h5py.File(snaps[-1]) as f:
-        assert f["Header"].attrs["Time"] == pytest.approx(summary["time"])
+        assert f["Header"].attrs["Time"][0] == pytest.approx(summary["time"])

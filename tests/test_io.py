@@ -9,23 +9,24 @@ import pytest
 import taichi_srsph
 from taichi_srsph import io
 
-# every PartType0 dataset of the contract, with the dtype a run writes
+# every particle array write_snapshot takes (io.SOURCES), with the dtype a run hands it
 N = 7
 RNG = np.random.default_rng(1)
 PARTICLES = {
-    "Coordinates": io.pad3(RNG.random((N, 2))),
-    "Velocities": io.pad3(RNG.random((N, 2)) * 0.5),
-    "ParticleIDs": np.arange(N, dtype=np.int64),
-    "BaryonNumbers": np.full(N, 1e-3),
-    "SmoothingLengths": RNG.random(N) * 0.01,
-    "LabDensities": 1.0 + RNG.random(N),
-    "Densities": 1.0 + RNG.random(N),
-    "Pressures": RNG.random(N),
-    "InternalEnergies": RNG.random(N),
-    "LorentzFactors": 1.0 + RNG.random(N),
-    "CanonicalMomenta": io.pad3(RNG.random((N, 2))),
-    "CanonicalEnergies": 1.0 + RNG.random(N),
+    "x": RNG.random((N, 2)) * [1.0, 0.5] + [0.0, -0.25],
+    "vel": RNG.random((N, 2)) * 0.5,
+    "pid": np.arange(N, dtype=np.int32),
+    "nu": np.full(N, 1e-3),
+    "h": RNG.random(N) * 0.01,
+    "N": 1.0 + RNG.random(N),
+    "n": 1.0 + RNG.random(N),
+    "p": RNG.random(N),
+    "u": RNG.random(N),
+    "lorentz": 1.0 + RNG.random(N),
+    "S": RNG.random((N, 2)),
+    "e": 1.0 + RNG.random(N),
 }
+BOX = ((0.0, 1.0), (-0.25, 0.25))
 PARAMETERS = {
     "gamma_ad": 4.0 / 3.0,
     "riemann": "exact",
@@ -39,8 +40,8 @@ PARAMETERS = {
 
 
 def _write(path, particles=PARTICLES, **kw):
-    args = dict(time=0.25, step=42, dimension=2, box_size=(1.0, 0.5), scene="kh",
-                parameters=PARAMETERS, particles=particles)
+    args = dict(time=0.25, step=42, dimension=2, box=BOX, scene="kh", parameters=PARAMETERS,
+                particles=particles)
     args.update(kw)
     return io.write_snapshot(path, **args)
 
@@ -71,16 +72,32 @@ def test_snapshot_round_trip(tmp_path):
     path = _write(tmp_path / "snapshot_0000.h5", extra_header={"Arch": "cpu"})
     snap = io.read_snapshot(path)
     h = snap.header
-    assert h["Time"] == 0.25 and h["Step"] == 42 and h["Dimension"] == 2
-    assert h["NumPart_Total"] == N and snap.num_particles == N
-    assert np.array_equal(h["BoxSize"], [1.0, 0.5, 0.0])
-    assert h["Scene"] == "kh" and h["Code"] == "taichi_srsph"
+    assert h["Time"] == 0.25 and h["Step"] == 42 and h["Dimension"] == 2  # length-1 arrays unwrapped
+    assert list(h["NumPart_ThisFile"]) == [N, 0, 0, 0, 0, 0, 0] and snap.num_particles == N
+    assert list(h["NumPart_Total"]) == [N, 0, 0, 0, 0, 0, 0] and not h["NumPart_Total_HighWord"].any()
+    # the box [0, 1] x [-0.25, 0.25] moved to [0, BoxSize]; the unused z as wide as the widest axis
+    assert np.array_equal(h["BoxSize"], [1.0, 0.5, 1.0]) and np.array_equal(h["Shift"], [0.0, 0.25, 0.5])
+    assert h["Scene"] == "kh" and h["Code"] == "SWIFT" and h["Producer"] == "taichi_srsph"
     assert h["CodeVersion"] == taichi_srsph.__version__ and h["Arch"] == "cpu"
     assert (snap.time, snap.step, snap.dimension) == (0.25, 42, 2)
-    # every dataset bit-identical, dtype kept
-    assert set(snap.particles) == set(PARTICLES)
-    for k, a in PARTICLES.items():
+    # every dataset is its source array by the schema, bit for bit, dtype kept
+    assert set(snap.particles) == set(io.SCHEMA)
+    want = {
+        "Coordinates": io.pad3(PARTICLES["x"]) + h["Shift"], "Velocities": io.pad3(PARTICLES["vel"]),
+        "Masses": PARTICLES["nu"], "Densities": PARTICLES["N"],
+        "SmoothingLengths": PARTICLES["h"] * np.sqrt(2.0), "InternalEnergies": PARTICLES["u"],
+        "Pressures": PARTICLES["p"], "ParticleIDs": PARTICLES["pid"].astype(np.int64),
+        "BaryonNumbers": PARTICLES["nu"], "LabDensities": PARTICLES["N"],
+        "RestFrameDensities": PARTICLES["n"], "GaussianWidths": PARTICLES["h"],
+        "LorentzFactors": PARTICLES["lorentz"], "CanonicalMomenta": io.pad3(PARTICLES["S"]),
+        "CanonicalEnergies": PARTICLES["e"],
+    }
+    assert set(want) == set(io.SCHEMA)
+    for k, a in want.items():
         assert snap.particles[k].dtype == a.dtype and np.array_equal(snap.particles[k], a), k
+    # code-frame positions back: to the rounding of adding the shift, the unused axis exactly 0
+    assert np.allclose(snap.positions[:, :2], PARTICLES["x"], rtol=0, atol=1e-15)
+    assert np.all(snap.positions[:, 2] == 0)
     p = snap.parameters
     assert p["gamma_ad"] == 4.0 / 3.0 and p["riemann"] == "exact"
     assert p["fast_math"] is False and p["n_floor"] == "none" and p["n_particles"] == 400
@@ -88,25 +105,48 @@ def test_snapshot_round_trip(tmp_path):
     assert p["numerics.cfl"] == 0.3
     assert p["numerics.reconstruction.kind"] == "muscl"
     assert p["numerics.reconstruction.limiter"] == "minmod"
-    # the raw file has the SWIFT/GADGET-like groups, contiguous uncompressed datasets
+    # the raw file has the SWIFT groups, contiguous uncompressed datasets with unit metadata
     with h5py.File(path, "r") as f:
-        assert set(f) == {"Header", "Parameters", "PartType0"}
+        assert set(f) == {"Header", "Units", "InternalCodeUnits", "Cosmology", "Policy", "RuntimePars",
+                          "HydroScheme", "SubgridScheme", "Code", "Parameters", "PartType0"}
+        assert f["Header"].attrs["Time"].shape == (1,)  # as SWIFT writes it
         d = f["PartType0/Coordinates"]
         assert d.compression is None and d.chunks is None and d.shape == (N, 3)
+        dens = f["PartType0/Densities"].attrs  # mass per area in 2D
+        assert (dens["U_M exponent"][0], dens["U_L exponent"][0], dens["U_t exponent"][0]) == (1, -2, 0)
+        v = f["PartType0/Velocities"].attrs  # v in units of c: 1 cm per (1 cm/c)
+        assert v["Conversion factor to CGS (not including cosmological corrections)"][0] == pytest.approx(
+            io.C_CGS, rel=1e-15)
+        assert f["Units"].attrs["Unit time in cgs (U_t)"][0] == 1.0 / io.C_CGS
+        assert f["HydroScheme"].attrs["Adiabatic index"][0] == 4.0 / 3.0
     only = io.read_snapshot(path, fields=["Densities"])
     assert list(only.particles) == ["Densities"]
 
 
-def test_box_size_forms(tmp_path):
-    for box, want in ((2.0, [2, 0, 0]), (None, [0, 0, 0]), ((1, 2, 3), [1, 2, 3])):
-        snap = io.read_snapshot(_write(tmp_path / "s.h5", box_size=box))
-        assert np.array_equal(snap.header["BoxSize"], want)
+def test_domain_holds_every_particle(tmp_path):
+    """Particles outside the scene's box widen it by 3 h on that side; no box: the particles'
+    extent ± 3 h; a periodic axis keeps its box and wraps positions into it."""
+    x = np.array([[-0.5, 0.0], [0.5, 0.1], [1.5, 0.2]])
+    h = np.full(3, 0.01)
+    shift, size = io.snapshot_domain(x, h, 2, box=((0.0, 1.0), (0.0, 1.0)))
+    assert np.allclose(-shift[:2], [-0.53, 0.0]) and np.allclose(size[:2] - shift[:2], [1.53, 1.0])
+    assert size[2] == size[0] and shift[2] == size[2] / 2
+    shift, size = io.snapshot_domain(x, h, 2, box=None)
+    assert np.allclose(-shift[:2], [-0.53, -0.03]) and np.allclose(size[:2], [2.06, 0.26])
+    shift, size = io.snapshot_domain(x[:, :1], h, 1, box=((0.0, 1.0),), periodic=(True,))
+    assert np.array_equal(shift, [0.0, 0.5, 0.5]) and np.array_equal(size, [1.0, 1.0, 1.0])
+    particles = dict(PARTICLES, **{k: v[:3] for k, v in PARTICLES.items() if k != "x"}, x=x)
+    snap = io.read_snapshot(_write(tmp_path / "s.h5", particles=particles, box=((0.0, 1.0), (0.0, 1.0)),
+                                   periodic=(True, False)))
+    c = snap.particles["Coordinates"]
+    assert np.allclose(c[:, 0], [0.5, 0.5, 0.5]) and np.all((c >= 0) & (c < snap.header["BoxSize"]))
+    assert list(snap.header["Periodicity"]) == [1, 0, 0]
 
 
 def test_failed_write_leaves_no_file(tmp_path):
     """An un-serialisable dataset midway: no final-name file, no temporary left behind."""
     bad = dict(PARTICLES)
-    bad["Pressures"] = np.array([{"x": 1}] * N, dtype=object)
+    bad["p"] = np.array([{"x": 1}] * N, dtype=object)
     path = tmp_path / "snapshot_0001.h5"
     with pytest.raises(TypeError):
         _write(path, particles=bad)
@@ -119,10 +159,11 @@ def test_failed_write_leaves_no_file(tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["snapshot_0001.h5"]
 
 
-def test_row_count_mismatch_rejected(tmp_path):
-    bad = dict(PARTICLES, Densities=np.ones(N + 1))
-    with pytest.raises(ValueError, match="Densities"):
-        _write(tmp_path / "s.h5", particles=bad)
+def test_bad_particle_arrays_rejected(tmp_path):
+    with pytest.raises(ValueError, match="'n': 8"):
+        _write(tmp_path / "s.h5", particles=dict(PARTICLES, n=np.ones(N + 1)))
+    with pytest.raises(ValueError, match="lorentz"):
+        _write(tmp_path / "s.h5", particles={k: v for k, v in PARTICLES.items() if k != "lorentz"})
     assert not (tmp_path / "s.h5").exists()
 
 

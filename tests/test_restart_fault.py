@@ -22,7 +22,7 @@ def _particles(path):
 def _assert_bitwise(a_dir, b_dir, names):
     for name in names:
         (pa, ha), (pb, hb) = _particles(a_dir / name), _particles(b_dir / name)
-        assert ha["Step"] == hb["Step"] and ha["Time"] == hb["Time"], name
+        assert ha["Step"] == hb["Step"] and np.array_equal(ha["Time"], hb["Time"]), name
         for k in pa:
             assert np.array_equal(pa[k], pb[k]), (name, k)  # bit for bit, not approximately
 
