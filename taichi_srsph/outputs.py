@@ -20,6 +20,7 @@ import time as _time
 import numpy as np
 
 from . import io
+from .boundaries import Periodic
 from .state import FLUID
 
 
@@ -119,17 +120,17 @@ class Progress(Handler):
 
 
 def snapshot_particles(sim, gamma_ad: float) -> dict:
-    """The fluid particles' datasets of a snapshot (io's PartType0 names), sorted by id."""
+    """The fluid particles' state that :func:`taichi_srsph.io.write_snapshot` turns into datasets
+    (one array per name of ``io.SOURCES``), sorted by id."""
     a = sim.state.to_numpy()
     sel = a["kind"] == FLUID
-    u = (a["H"] - 1.0) / gamma_ad
-    return {
-        "Coordinates": io.pad3(a["x"][sel]), "Velocities": io.pad3(a["vel"][sel]),
-        "ParticleIDs": a["pid"][sel].astype(np.int64), "BaryonNumbers": a["nu"][sel],
-        "SmoothingLengths": a["h"][sel], "LabDensities": a["N"][sel], "Densities": a["n"][sel],
-        "Pressures": a["p"][sel], "InternalEnergies": u[sel], "LorentzFactors": a["lorentz"][sel],
-        "CanonicalMomenta": io.pad3(a["S"][sel]), "CanonicalEnergies": a["e"][sel],
-    }
+    a["u"] = (a["H"] - 1.0) / gamma_ad  # specific internal energy ε, H = 1 + Γε (ideal gas)
+    return {k: a[k][sel] for k in io.SOURCES}
+
+
+def periodic_axes(sim) -> tuple:
+    """Per axis: does a periodic boundary wrap it (the snapshot's Header/PeriodicBoundariesOn)."""
+    return tuple(any(isinstance(b, Periodic) and ax in b.axes for b in sim.boundaries) for ax in range(sim.dim))
 
 
 def flat_parameters(plan) -> dict:
@@ -232,13 +233,12 @@ class Snapshots(Handler):
         sim, plan = self.sim, self.plan
         sim.finish_primitives()  # primitives at the current positions (does not alter the run)
         path = self.out / io.snapshot_name(self.n_snap)
-        box3 = [float(b[1] - b[0]) for b in sim.box] + [0.0] * (3 - len(sim.box))
         ck = sim.checkpoint()
         ck["attrs"].update(run_parameters=json.dumps(io.to_jsonable(flat_parameters(plan))),
                            series=json.dumps(io.to_jsonable(self.series.series)),
                            totals_initial=json.dumps(self.totals0))
-        io.write_snapshot(path, time=sim.time, step=sim.step_count, dimension=sim.dim, box_size=box3,
-                          scene=plan.scene.name, parameters=flat_parameters(plan),
+        io.write_snapshot(path, time=sim.time, step=sim.step_count, dimension=sim.dim, box=sim.box,
+                          periodic=periodic_axes(sim), scene=plan.scene.name, parameters=flat_parameters(plan),
                           particles=snapshot_particles(sim, sim.gamma_ad), extra_header=extra_header, restart=ck)
         self.n_snap += 1
         self.last = path

@@ -188,7 +188,7 @@ def test_cpu_snapshot_restarts_on_the_device(tmp_path):
         assert r.returncode == 0, r.stderr
         with h5py.File(full / "snapshot_0004.h5") as a, h5py.File(cont / "snapshot_0004.h5") as b:
             assert a["Header"].attrs["Step"] == b["Header"].attrs["Step"]
-            for k in ("Densities", "Pressures", "Velocities"):
+            for k in ("RestFrameDensities", "Pressures", "Velocities"):
                 x, y = a["PartType0"][k][()], b["PartType0"][k][()]
                 assert np.max(np.abs(x - y)) <= 1e-4 * max(np.max(np.abs(x)), 1e-30), k
         s = json.loads((cont / "summary.json").read_text())

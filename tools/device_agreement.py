@@ -43,11 +43,11 @@ def _state(run_dir: Path, gamma_ad: float):
     snap = io.read_snapshot(io.list_snapshots(run_dir)[-1])
     p = snap.particles
     order = np.argsort(p["ParticleIDs"])
-    x = np.asarray(p["Coordinates"])[order][:, :2]
+    x = snap.positions[order][:, :2]
     v = np.asarray(p["Velocities"])[order][:, :2]
-    n = np.asarray(p["Densities"])[order]
+    n = np.asarray(p["RestFrameDensities"])[order]
     pr = np.asarray(p["Pressures"])[order]
-    h = np.asarray(p["SmoothingLengths"])[order]
+    h = np.asarray(p["GaussianWidths"])[order]
     H = 1.0 + gamma_ad / (gamma_ad - 1.0) * pr / n
     cs = np.sqrt((gamma_ad - 1.0) * (H - 1.0) / H)
     return x, v, pr, h, cs

@@ -182,7 +182,7 @@ def newton_sph_row(particles, sph_dir):
     t_end = T_END * sound_speed(H0) / c0
     summary, snap = sph_summary(particles, sph_dir, (("H0", H0_NEWTON), ("t_end", round(t_end, 6))))
     a = snap.particles
-    x, v = a["Coordinates"][:, 0], a["Velocities"][:, 0]
+    x, v = snap.positions[:, 0], a["Velocities"][:, 0]
     nu = a["BaryonNumbers"]
     t = snap.time
     fluid = x > -0.5  # the frozen buffer lies beyond x_min
@@ -224,9 +224,9 @@ def figure(path, ex_curve, grid_runs, sph_snaps, newton_runs, newton_sph):
                         r.lorentz[in_fan][order], "-", color=c, lw=1, label=lab)
     for (n, snap), mk in zip(sph_snaps, ("o", "s", "^")):
         a = snap.particles
-        x, W = a["Coordinates"][:, 0], a["LorentzFactors"]
+        x, W = snap.positions[:, 0], a["LorentzFactors"]
         ax[0, 0].plot(x, W, mk, ms=2.5, mfc="none", color="C3", label=f"SPH {n}")
-        ax[0, 1].semilogy(x, a["Densities"], mk, ms=2.5, mfc="none", color="C3", label=f"SPH {n}")
+        ax[0, 1].semilogy(x, a["RestFrameDensities"], mk, ms=2.5, mfc="none", color="C3", label=f"SPH {n}")
         in_fan = x > -sound_speed(H0) * snap.time
         order = np.argsort(W[in_fan])[::-1]
         fanb = analytic.fan_fraction_above(N0, P0, GAMMA)[2] * snap.time
