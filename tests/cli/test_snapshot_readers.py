@@ -15,7 +15,6 @@ from yt.frontends.swift.api import SwiftDataset
 from taichi_srsph import io
 from taichi_srsph.yt_frontend import TaichiSRSPHDataset, support_per_swift_h
 
-from test_cli import cli
 
 yt.set_log_level(logging.WARNING)
 SQRT2 = np.sqrt(2.0)
@@ -25,7 +24,7 @@ SQRT2 = np.sqrt(2.0)
 SOD2D = ["--set", "particles=800", "--set", "ly=0.02", "--set", "x_min=-0.3", "--set", "x_max=0.35"]
 
 
-def _run(tmp_path_factory, name, *sets):
+def _run(cli, tmp_path_factory, name, *sets):
     out = tmp_path_factory.mktemp(name)
     r = cli("scene", name, *sets, "--set", "snapshots=1", "--set", "frames=2", "--no-movie", "--quiet",
             "--out", out)
@@ -34,13 +33,13 @@ def _run(tmp_path_factory, name, *sets):
 
 
 @pytest.fixture(scope="module")
-def vacuum1d(tmp_path_factory):
-    return _run(tmp_path_factory, "vacuum1d", "--set", "particles=100", "--t-end", "0.1")
+def vacuum1d(cli, tmp_path_factory):
+    return _run(cli, tmp_path_factory, "vacuum1d", "--set", "particles=100", "--t-end", "0.1")
 
 
 @pytest.fixture(scope="module")
-def sod2d(tmp_path_factory):
-    return _run(tmp_path_factory, "sod2d", *SOD2D)
+def sod2d(cli, tmp_path_factory):
+    return _run(cli, tmp_path_factory, "sod2d", *SOD2D)
 
 
 @pytest.fixture(scope="module")

@@ -3,12 +3,11 @@ solution and the run time, an interrupted or repeated study resumes, bad input i
 import csv
 import json
 
-from test_cli import cli
 
 SMALL = ["--set", "n_left=80", "--set", "n_right=10", "--set", "t_end=0.2"]
 
 
-def test_tradeoff_runs_every_combination_and_resumes(tmp_path):
+def test_tradeoff_runs_every_combination_and_resumes(cli, tmp_path):
     out = tmp_path / "study"
     r = cli("tradeoff", "sod", *SMALL, "--vary", "order=1,2", "--out", out, timeout=600)
     assert r.returncode == 0, r.stderr
@@ -27,7 +26,7 @@ def test_tradeoff_runs_every_combination_and_resumes(tmp_path):
     assert r.returncode == 0 and "2 already done" in r.stderr, r.stderr
     assert len(list(csv.DictReader(open(out / "tradeoff.csv")))) == 2
 
-def test_tradeoff_bad_input_is_refused(tmp_path):
+def test_tradeoff_bad_input_is_refused(cli, tmp_path):
     for args, word in [(["--vary", "cfl=0.3,7"], "cfl"), (["--vary", "nosuch=1"], "nosuch"),
                        (["--vary", "order=3"], "order"), ([], "--vary"), (["--vary", "cfl"], "key=v1")]:
         out = tmp_path / "x"

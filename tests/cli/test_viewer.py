@@ -15,18 +15,13 @@ import pytest
 
 from taichi_srsph import viewer
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
 
-def cli(*args, cwd, display=None, timeout=240):
-    env = {**os.environ, "TI_SKIP_VERSION_CHECK": "ON",
-           "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep)}
-    env.pop("WAYLAND_DISPLAY", None)
-    env.pop("DISPLAY", None)
-    if display is not None:
-        env["DISPLAY"] = display
-    return subprocess.run([sys.executable, "-m", "taichi_srsph", *map(str, args)], capture_output=True,
-                          text=True, env=env, cwd=cwd, timeout=timeout)
+def view(cli, *args, cwd, display=None, timeout=240):
+    """The command line without any display of this machine (only ``display`` when given)."""
+    return cli(*args, cwd=cwd, timeout=timeout, env={"DISPLAY": display} if display else None,
+               unset=("WAYLAND_DISPLAY",) + (() if display else ("DISPLAY",)))
 
 
 @pytest.fixture(scope="module")
@@ -70,9 +65,9 @@ def _png(path):
         return np.asarray(im.convert("RGB"))
 
 
-def test_jet2d_scripted_frames_and_screenshot(display, tmp_path):
+def test_jet2d_scripted_frames_and_screenshot(cli, display, tmp_path):
     shot = tmp_path / "shots" / "jet.png"
-    r = cli("view", "jet2d", "--set", "particles=2000", "--frames", 3, "--screenshot", shot,
+    r = view(cli, "view", "jet2d", "--set", "particles=2000", "--frames", 3, "--screenshot", shot,
             cwd=tmp_path, display=display)
     assert r.returncode == 0, r.stderr
     assert f"screenshot: {shot}" in r.stdout
@@ -91,9 +86,9 @@ def test_jet2d_scripted_frames_and_screenshot(display, tmp_path):
     assert strip.std() > 5  # the status read-out is drawn
 
 
-def test_sod_scripted_profile_screenshot(display, tmp_path):
+def test_sod_scripted_profile_screenshot(cli, display, tmp_path):
     shot = tmp_path / "sod.png"
-    r = cli("view", "sod", "--set", "n_left=400", "--set", "n_right=50", "--frames", 2, "--screenshot",
+    r = view(cli, "view", "sod", "--set", "n_left=400", "--set", "n_right=50", "--frames", 2, "--screenshot",
             shot, cwd=tmp_path, display=display)
     assert r.returncode == 0, r.stderr
     img = _png(shot)
@@ -106,8 +101,8 @@ def test_sod_scripted_profile_screenshot(display, tmp_path):
     assert sph_blue > 200, sph_blue  # matplotlib's C0 dots of the SPH particles
 
 
-def test_no_display_is_one_line_naming_the_scene_command(tmp_path):
-    r = cli("view", "sod", cwd=tmp_path)
+def test_no_display_is_one_line_naming_the_scene_command(cli, tmp_path):
+    r = view(cli, "view", "sod", cwd=tmp_path)
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1, r.stderr
@@ -115,10 +110,10 @@ def test_no_display_is_one_line_naming_the_scene_command(tmp_path):
     assert r.stdout == "" and not any(tmp_path.iterdir())  # nothing written
 
 
-def test_window_that_cannot_open_is_refused_the_same_way(tmp_path):
+def test_window_that_cannot_open_is_refused_the_same_way(cli, tmp_path):
     free = next(n for n in range(170, 400) if not Path(f"/tmp/.X11-unix/X{n}").exists()
                 and not Path(f"/tmp/.X{n}-lock").exists())
-    r = cli("view", "sod", cwd=tmp_path, display=f":{free}")
+    r = view(cli, "view", "sod", cwd=tmp_path, display=f":{free}")
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1, r.stderr  # Taichi's own X11 error line is suppressed
@@ -132,8 +127,8 @@ def test_window_that_cannot_open_is_refused_the_same_way(tmp_path):
     (["sod", "--set", "cfl=2"], "cfl"),
     (["sod", "--screenshot", "x.png"], "--frames"),
 ])
-def test_bad_input_is_refused_before_looking_for_a_display(tmp_path, args, word):
-    r = cli("view", *args, cwd=tmp_path)
+def test_bad_input_is_refused_before_looking_for_a_display(cli, tmp_path, args, word):
+    r = view(cli, "view", *args, cwd=tmp_path)
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1, r.stderr

@@ -7,7 +7,6 @@ import pytest
 from taichi_srsph import backend
 from taichi_srsph.probe import CPU_VULKAN, device_type, vulkan_device_from_log
 
-from test_cli import cli
 
 _LOG = """[T 12/17/26 22:52:20.241 3104] [vulkan_device_creator.cpp:pick_physical_device@439] RHI Debug : Found Vulkan Device 0 (llvmpipe (LLVM 15.0.6, 256 bits))
 [T 12/17/26 22:52:20.241 3104] [vulkan_device_creator.cpp:pick_physical_device@439] RHI Debug : Found Vulkan Device 1 (NVIDIA H100 80GB HBM3)
@@ -45,7 +44,7 @@ def test_probe_without_a_driver_answers_unavailable_quickly(monkeypatch):
     assert time.perf_counter() - t < 15.0  # Taichi falls back to cpu at once; the child says so
 
 
-def test_cli_refuses_a_missing_vulkan_in_one_line(tmp_path):
+def test_cli_refuses_a_missing_vulkan_in_one_line(cli, tmp_path):
     out = tmp_path / "run"
     r = cli("scene", "sod", "--arch", "vulkan", "--out", out, env={"VK_ICD_FILENAMES": "/nonexistent/icd.json",
                                                                 "VK_DRIVER_FILES": "/nonexistent/icd.json"})

@@ -12,19 +12,14 @@ import h5py
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 SCENES = ("sod", "blast", "strong_blast", "ultra_shock", "tangential", "vacuum1d", "riemann1d", "jet2d",
           "jet2d_hot", "sod2d", "khi2d", "sound1d")
 
 
-def cli(*args, timeout=300, env=None):
-    env = {**os.environ, "TI_SKIP_VERSION_CHECK": "ON", **(env or {}),
-           "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep)}
-    return subprocess.run([sys.executable, "-m", "taichi_srsph", *map(str, args)], capture_output=True,
-                          text=True, env=env, cwd=ROOT, timeout=timeout)
 
 
-def test_list_names_every_scene_with_a_description():
+def test_list_names_every_scene_with_a_description(cli):
     r = cli("list")
     assert r.returncode == 0, r.stderr
     rows = {line.split()[0]: line.split(None, 1)[1] for line in r.stdout.splitlines() if line.strip()}
@@ -33,14 +28,14 @@ def test_list_names_every_scene_with_a_description():
         assert len(rows[name].strip()) > 10, (name, rows[name])  # a real one-line description
 
 
-def test_params_lists_scene_and_numerics_keys():
+def test_params_lists_scene_and_numerics_keys(cli):
     r = cli("params", "sod")
     assert r.returncode == 0, r.stderr
     for key in ("n_left", "t_end", "frames", "cfl", "riemann", "interp", "recon", "precision"):
         assert f"  {key} = " in r.stdout, key
 
 
-def test_params_shows_a_scenes_own_numerics_default():
+def test_params_shows_a_scenes_own_numerics_default(cli):
     r = cli("params", "sod2d")
     assert r.returncode == 0
     assert "eta = 1.2   (scene default; global 1.0" in r.stdout, r.stdout
@@ -90,7 +85,7 @@ BAD = [
 
 
 @pytest.mark.parametrize("args,words", BAD, ids=[" ".join(a[1:]) for a, _ in BAD])
-def test_bad_input_is_refused_before_anything_is_written(tmp_path, args, words):
+def test_bad_input_is_refused_before_anything_is_written(cli, tmp_path, args, words):
     out = tmp_path / "run"
     r = cli(*args, "--out", out)
     assert r.returncode == 2, (r.returncode, r.stderr)
@@ -114,7 +109,7 @@ SUMMARY_KEYS = ("scene", "parameters", "arch", "precision", "particles", "steps"
 
 
 @pytest.fixture(scope="module")
-def sod_run(tmp_path_factory):
+def sod_run(cli, tmp_path_factory):
     out = tmp_path_factory.mktemp("cli") / "sod"
     r = cli("scene", "sod", "--set", "n_left=100", "--set", "frames=5", "--out", out)
     assert r.returncode == 0, r.stderr
@@ -183,7 +178,7 @@ def test_run_writes_profiles_and_movie(sod_run):
     assert frames[0].shape == (540, 960, 3)
 
 
-def test_no_movie_writes_no_movie(tmp_path):
+def test_no_movie_writes_no_movie(cli, tmp_path):
     out = tmp_path / "run"
     r = cli("scene", "sod", "--set", "n_left=50", "--t-end", "0.05", "--no-movie", "--quiet", "--out", out)
     assert r.returncode == 0, r.stderr
@@ -193,7 +188,7 @@ def test_no_movie_writes_no_movie(tmp_path):
 
 
 # ---- a small 2D run ---------------------------------------------------------------------------
-def test_jet2d_run(tmp_path):
+def test_jet2d_run(cli, tmp_path):
     import imageio.v2 as imageio
 
     out = tmp_path / "jet"
@@ -231,7 +226,7 @@ def test_jet2d_run(tmp_path):
     assert lit[:, -last.shape[1] // 4:].mean() < 0.01
 
 
-def test_velocity_bound_message_does_not_contradict_itself(tmp_path):
+def test_velocity_bound_message_does_not_contradict_itself(cli, tmp_path):
     r = cli("scene", "sod", "--set", "vx_l=1", "--out", tmp_path / "run")
     assert r.returncode == 2
     assert "<= 1" not in r.stderr, r.stderr  # 1 itself is refused, so the message must say < 1

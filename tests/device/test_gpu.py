@@ -17,7 +17,8 @@ import pytest
 from taichi_srsph import backend
 
 import device_checks as dc
-from test_cli import ROOT, cli
+
+ROOT = dc.ROOT
 
 pytestmark = pytest.mark.gpu
 GPU_ARCHS = ("cuda", "vulkan")
@@ -166,7 +167,7 @@ def test_movie_frame_matches_cpu(device_run):
     assert (d > 1).mean() <= 1e-3 and d.max() <= 8, ((d > 1).mean(), d.max())
 
 
-def test_cpu_snapshot_restarts_on_the_device(tmp_path):
+def test_cpu_snapshot_restarts_on_the_device(cli, tmp_path):
     """A sod run to its third snapshot on cpu, continued on each GPU arch, against the cpu run
     continued, in f32 (the cheaper compile on lavapipe): agreement to 10⁻⁴ relative — the two
     devices' f32 round-off and fast-math orderings, carried over the remaining steps; not bitwise

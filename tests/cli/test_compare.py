@@ -6,10 +6,9 @@ import json
 import device_checks as dc
 from taichi_srsph import backend
 
-from test_cli import cli
 
 
-def test_compare_lists_backends_and_checks_cpu_determinism(tmp_path):
+def test_compare_lists_backends_and_checks_cpu_determinism(cli, tmp_path):
     """jet2d at the size and step count of tests/device_checks.py, so that each run finds its
     kernels in Taichi's offline cache when the other test compiled them first."""
     out = tmp_path / "cmp"
@@ -41,7 +40,7 @@ def test_compare_lists_backends_and_checks_cpu_determinism(tmp_path):
     assert "bitwise identical: True" in (out / "compare.txt").read_text()
 
 
-def test_compare_refuses_bad_lists(tmp_path):
+def test_compare_refuses_bad_lists(cli, tmp_path):
     for args, word in [(["--archs", "tpu"], "archs"), (["--precision", "f16"], "precision"),
                        (["--set", "arch=cpu"], "--archs"), (["--steps", "1"], "steps")]:
         r = cli("compare", "sod", *args, "--out", tmp_path / "x")

@@ -9,7 +9,6 @@ import pytest
 from taichi_srsph import cli, io
 from taichi_srsph.simulation import Simulation
 
-from test_cli import cli as run_cli
 
 SOD = ["--set", "n_left=200", "--set", "n_right=25", "--set", "snapshots=4", "--no-movie", "--quiet"]
 
@@ -31,14 +30,14 @@ def _assert_bitwise(a_dir, b_dir, names):
     ("sod", ["--set", "n_left=200", "--set", "n_right=25"]),  # frozen buffers
     ("jet2d", ["--set", "particles=1200", "--set", "t_end=0.2"]),  # walls, time series, report
 ], ids=["sod", "jet2d"])
-def test_restart_reproduces_the_uninterrupted_run_bitwise(tmp_path, scene, sets):
+def test_restart_reproduces_the_uninterrupted_run_bitwise(cli, tmp_path, scene, sets):
     full, cont = tmp_path / "full", tmp_path / "cont"
     common = [*sets, "--set", "snapshots=4", "--no-movie", "--quiet"]
-    r = run_cli("scene", scene, *common, "--out", full)
+    r = cli("scene", scene, *common, "--out", full)
     assert r.returncode == 0, r.stderr
     cont.mkdir()
     (cont / "snapshot_0002.h5").write_bytes((full / "snapshot_0002.h5").read_bytes())
-    r = run_cli("scene", scene, *common, "--restart", cont / "snapshot_0002.h5")
+    r = cli("scene", scene, *common, "--restart", cont / "snapshot_0002.h5")
     assert r.returncode == 0, r.stderr
     _assert_bitwise(full, cont, ["snapshot_0003.h5", "snapshot_0004.h5"])
     sa, sb = io.read_summary(full / "summary.json"), io.read_summary(cont / "summary.json")
@@ -48,17 +47,17 @@ def test_restart_reproduces_the_uninterrupted_run_bitwise(tmp_path, scene, sets)
     assert sa["diagnostics"] == sb["diagnostics"]  # the time series was carried over too
 
 
-def test_restart_can_extend_t_end(tmp_path):
-    r = run_cli("scene", "sod", *SOD, "--t-end", "0.1", "--out", tmp_path)
+def test_restart_can_extend_t_end(cli, tmp_path):
+    r = cli("scene", "sod", *SOD, "--t-end", "0.1", "--out", tmp_path)
     assert r.returncode == 0, r.stderr
-    r = run_cli("scene", "sod", *SOD, "--t-end", "0.15", "--restart", tmp_path / "snapshot_0004.h5")
+    r = cli("scene", "sod", *SOD, "--t-end", "0.15", "--restart", tmp_path / "snapshot_0004.h5")
     assert r.returncode == 0, r.stderr
     s = io.read_summary(tmp_path / "summary.json")
     assert s["status"] == "completed" and abs(s["time"] - 0.15) < 1e-12
 
 
-def test_impossible_restarts_are_refused_in_one_line(tmp_path):
-    r = run_cli("scene", "sod", *SOD, "--t-end", "0.05", "--out", tmp_path / "a")
+def test_impossible_restarts_are_refused_in_one_line(cli, tmp_path):
+    r = cli("scene", "sod", *SOD, "--t-end", "0.05", "--out", tmp_path / "a")
     assert r.returncode == 0, r.stderr
     snap = tmp_path / "a" / "snapshot_0002.h5"
     (tmp_path / "junk.h5").write_bytes(b"not hdf5")
@@ -71,7 +70,7 @@ def test_impossible_restarts_are_refused_in_one_line(tmp_path):
     ]
     before = sorted(p.name for p in (tmp_path / "a").iterdir())
     for args, words in cases:
-        r = run_cli(*args)
+        r = cli(*args)
         lines = r.stderr.strip().splitlines()
         assert r.returncode == 2 and len(lines) == 1 and words in lines[0], (args, r.stderr)
     assert sorted(p.name for p in (tmp_path / "a").iterdir()) == before  # nothing written
@@ -113,8 +112,8 @@ def test_fault_stops_with_the_particle_and_writes_the_last_good_state(tmp_path, 
                      "--quiet", "--restart", good]) == 0
 
 
-def test_f32_refuses_an_initial_lorentz_factor_it_cannot_represent(tmp_path):
-    r = run_cli("scene", "ultra_shock", "--precision", "f32", "--set", "n_left=50", "--set", "n_right=50",
+def test_f32_refuses_an_initial_lorentz_factor_it_cannot_represent(cli, tmp_path):
+    r = cli("scene", "ultra_shock", "--precision", "f32", "--set", "n_left=50", "--set", "n_right=50",
                 "--out", tmp_path / "x")
     lines = r.stderr.strip().splitlines()
     assert r.returncode == 2 and len(lines) == 1 and "f32" in lines[0] and "f64" in lines[0], r.stderr
