@@ -2,6 +2,7 @@
 return are the project's own (up to the stated shift and smoothing-length factors), and a yt SPH
 slice of a sod2d snapshot reproduces the exact star-plateau densities."""
 import logging
+from pathlib import Path
 
 import h5py
 import numpy as np
@@ -207,3 +208,20 @@ def test_yt_projection_of_a_2d_run_is_its_lab_density(sod2d):
     lorentz_star = 1.0 / np.sqrt(1.0 - summary["diagnostics"]["exact_star"]["v_star"] ** 2)
     assert float(np.median(line[(xs >= lo) & (xs <= hi)])) == pytest.approx(
         lorentz_star * entry["n_exact"], rel=0.03)
+
+
+def test_the_readme_yt_example_runs_as_written(sod2d, tmp_path, monkeypatch):
+    """The README's yt block, on a 2D snapshot of this module (only the path differs)."""
+    text = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    section = text[text.index("## Analysis in yt and swiftsimio"):]
+    block = section[section.index("```python\n") + len("```python\n"):section.index("```\n", section.index("```python"))]
+    assert 'yt.load("runs/jet2d/snapshot_0005.h5")' in block
+    monkeypatch.chdir(tmp_path)
+    scope = {}
+    exec(block.replace("runs/jet2d/snapshot_0005.h5", str(sod2d[1])), scope)
+    assert (tmp_path / "jet2d_n.png").stat().st_size > 0
+    snap = io.read_snapshot(sod2d[1])
+    order = np.argsort(snap.particles["ParticleIDs"])
+    ids = scope["ad"]["PartType0", "ParticleIDs"].d
+    np.testing.assert_allclose(np.sort(scope["x"]), np.sort(snap.positions[order][:, 0]), rtol=0, atol=1e-12)
+    assert len(scope["gamma"]) == len(ids) == len(order)
