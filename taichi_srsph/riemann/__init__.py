@@ -42,8 +42,10 @@ def get(name: str):
 def solve(n_l, p_l, vn_l, vt_l, n_r, p_r, vn_r, vt_r, gamma_ad, solver: str = "exact"):
     """Star pressure and contact velocity for arrays of pair states (broadcast together).
 
-    Returns ``(p_star, v_star)`` as NumPy arrays of the broadcast shape in the current
-    precision (:func:`taichi_srsph.backend.np_real`); initialises Taichi (cpu/f64) if needed.
+    ``vt_l``, ``vt_r`` may have either sign: p* and v* depend on the tangential velocities only
+    through γ and A = Hγ|vᵗ| (Pons+00), so the solvers get |vᵗ|.  Returns ``(p_star, v_star)`` as
+    NumPy arrays of the broadcast shape in the current precision
+    (:func:`taichi_srsph.backend.np_real`); initialises Taichi (cpu/f64) if needed.
     """
     from .. import backend
     from .batch import solve_batch
@@ -51,7 +53,7 @@ def solve(n_l, p_l, vn_l, vt_l, n_r, p_r, vn_r, vt_r, gamma_ad, solver: str = "e
     func = get(solver)
     backend.ensure_init()
     dtype = backend.np_real()
-    inputs = (n_l, p_l, vn_l, vt_l, n_r, p_r, vn_r, vt_r)
+    inputs = (n_l, p_l, vn_l, np.abs(vt_l), n_r, p_r, vn_r, np.abs(vt_r))
     arrays = np.broadcast_arrays(*(np.asarray(a, dtype=dtype) for a in inputs))
     shape = arrays[0].shape
     flat = [np.ascontiguousarray(a.reshape(-1)) for a in arrays]

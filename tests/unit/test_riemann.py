@@ -467,3 +467,25 @@ def test_iteration_count(ti_f64):
     evals = np.zeros(2000, dtype=np.int32)
     exact.solve_iter_batch(*states, GAMMA, p, v, evals)
     assert evals.mean() < 8 and evals.max() <= 20  # measured: mean 5.7, max 13
+
+
+@pytest.mark.parametrize("solver", sorted(riemann.SOLVERS))
+def test_solve_takes_either_sign_of_the_tangential_velocity(ti_f64, solver):
+    """p* and v* depend on vᵗ only through γ and A = Hγ|vᵗ|: ``riemann.solve`` gives every
+    registered solver |vᵗ|, so a negative vᵗ returns the answer of the positive one, bit for bit,
+    and the exact solver meets the reference for a pair with vᵗ_L < 0."""
+    rng = np.random.default_rng(11)
+    m = 200
+    n_l, n_r = rng.uniform(0.1, 10, m), rng.uniform(0.1, 10, m)
+    p_l, p_r = 10 ** rng.uniform(-3, 2, m), 10 ** rng.uniform(-3, 2, m)
+    vn_l, vn_r = rng.uniform(-0.5, 0.5, m), rng.uniform(-0.5, 0.5, m)
+    vt_l, vt_r = rng.uniform(0, 0.8, m), rng.uniform(0, 0.8, m)
+    sign_l, sign_r = rng.choice([-1.0, 1.0], m), rng.choice([-1.0, 1.0], m)
+    pos = riemann.solve(n_l, p_l, vn_l, vt_l, n_r, p_r, vn_r, vt_r, 5 / 3, solver=solver)
+    mixed = riemann.solve(n_l, p_l, vn_l, sign_l * vt_l, n_r, p_r, vn_r, sign_r * vt_r, 5 / 3, solver=solver)
+    assert np.array_equal(pos[0], mixed[0]) and np.array_equal(pos[1], mixed[1])
+    if solver == "exact":
+        state_l, state_r = (1.0, 0.01, 0.0, 0.617), (1.0, 10.0, -0.3, 0.0)
+        star = ref.star_state(state_l, state_r, 5 / 3)
+        p, v = riemann.solve(1.0, 0.01, 0.0, -0.617, 1.0, 10.0, -0.3, 0.0, 5 / 3)
+        assert p == pytest.approx(star.p_star, rel=1e-9) and v == pytest.approx(star.v_star, rel=1e-9, abs=1e-12)
