@@ -92,6 +92,10 @@ def parse_value(value: Any, kind: type) -> Any:
 #: measured choice where the paper is silent; see docs/decisions.md).
 NUMERICS = {
     "riemann": Param("exact", str, "pair Riemann solver (registry name)"),
+    "riemann_threshold": Param(0.03, float, "riemann=adaptive: a pair whose two linearised waves both change "
+                               "ln P by less than this gets the closed-form linearised star state, the others "
+                               "the exact solver; ln P* then errs by < ~0.2 × this squared "
+                               "(docs/adaptive_solver.md; 0 = always exact)", lo=0.0, hi=1.0),
     "interp": Param("linear", str, "V²_ij interpolation (KIS25 §2.4)", choices=("linear", "cubic", "mean")),
     "recon": Param("muscl", str, "pair-state reconstruction", choices=("muscl", "first")),
     "halfstep": Param(True, bool, "advance the MUSCL states to t + Δt/2 (2nd order in time)"),
@@ -126,6 +130,7 @@ class Numerics:
     """The scheme's choices; build with :func:`numerics_from` to validate."""
 
     riemann: str = "exact"
+    riemann_threshold: float = 0.03
     interp: str = "linear"
     recon: str = "muscl"
     halfstep: bool = True

@@ -55,7 +55,7 @@ class Simulation:
         extra = sum(b.ghost_capacity(setup, numerics) for b in setup.boundaries)
         self.state = ParticleState(setup.dim, setup.vdim, capacity or (m + extra))
         self.grid = Grid(setup.dim, self.state.capacity)
-        self.hydro = Hydro(self.state, self.grid, numerics, gamma_ad, riemann.get(numerics.riemann))
+        self.hydro = Hydro(self.state, self.grid, numerics, gamma_ad, riemann.get(numerics.riemann, numerics))
         self.boundaries = list(setup.boundaries)
         bits = 0
         for b in self.boundaries:

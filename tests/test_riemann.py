@@ -457,6 +457,23 @@ def test_array_api_broadcasts(ti_f64):
     assert p.shape == (0,)
 
 
+@pytest.mark.parametrize("solver", sorted(riemann.SOLVERS))
+def test_array_api_takes_either_sign_of_vt(ti_f64, solver):
+    """p* and v* depend on v^t only through γ and A = Hγ|v^t| (Pons+00): ``solve`` takes |v^t|, so a
+    negative v^t gives the answer of its magnitude, for every registered solver."""
+    rng = np.random.default_rng(17)
+    left, right = _random_states(rng, 3000, True), _random_states(rng, 3000, True)
+    p, v = riemann.solve(*left, *right, GAMMA, solver=solver)
+    flip_l, flip_r = rng.random(3000) < 0.5, rng.random(3000) < 0.5
+    vt_l, vt_r = np.where(flip_l, -left[3], left[3]), np.where(flip_r, -right[3], right[3])
+    p_s, v_s = riemann.solve(*left[:3], vt_l, *right[:3], vt_r, GAMMA, solver=solver)
+    assert np.array_equal(p, p_s) and np.array_equal(v, v_s)
+    if solver == "exact":  # Pons+00 Table 1, v^t_L = v^t_R = 0.9, with the left one given as −0.9
+        p9, v9 = riemann.solve(1.0, 1000.0, 0.0, -0.9, 1.0, 0.01, 0.0, 0.9, GAMMA)
+        assert_printed(float(p9), "0.903733")
+        assert_printed(float(v9), "0.319371")
+
+
 def test_iteration_count(ti_f64):
     """Diagnostic kernel: the Newton iteration needs few wave-curve evaluations."""
     rng = np.random.default_rng(9)

@@ -60,6 +60,8 @@ MAX_ITER_F64 = 60  # Newton/bisection iterations (typically 3-7 are used)
 MAX_ITER_F32 = 40
 TOL_F64 = 1e-12  # on |Δ ln p| / (1 + |ln p|)
 TOL_F32 = 1e-6
+GUESSES = ("two_rarefaction", "linear")  # starting points of the root finder (make_solve_iter)
+LINEAR_GUESS_MAX = 0.5  # guess="linear": largest linearised |Δ ln p| of a wave started from it
 FD_STEP_F64 = 1e-7  # forward-difference step in ln p for du/dx of a shock
 FD_STEP_F32 = 1e-3
 MAX_NEWTON_STEP = 16.0  # in ln p
@@ -93,6 +95,10 @@ def _tiny():
 
 def _nodes():
     return _GL[GAUSS_NODES_F64 if _is_f64() else GAUSS_NODES_F32]
+
+
+def _tol(option):
+    return option if option is not None else (TOL_F64 if _is_f64() else TOL_F32)
 
 
 def _log1p_terms():
@@ -293,116 +299,191 @@ def _odd_tanh(y):
 
 
 @ti.func
-def solve_iter(n_l, p_l, vn_l, vt_l, n_r, p_r, vn_r, vt_r, gamma_ad):
-    """:func:`solve` without the canonical orientation, also returning the number of evaluations.
+def _slope(s, gamma_ad):
+    """du/d ln p of the wave curve into s at its own state, p_b = p_a, without quadrature.
 
-    One loop evaluates both wave curves at x_next, in this order: the two-rarefaction estimate
-    if it lies above p_min (when the root lies above it, neither p_min nor the vacuum needs a
-    test); else x = ln p_min (which side of p_min the root lies); x = −∞ if p* < p_min (vacuum
-    test); the two-rarefaction estimate; then Newton steps.  A single call site per side keeps the inlined code small.
+    The rarefaction slope F c_s/Γ (Pons+00 ODE, module docstring) at φ_b = φ_a, where α = γ v^t
+    and c_s² = (Γ−1) tanh²φ = (Γ−1)(H−1)/H: F = √(1+α²(1−c_s²))/(1+α²).  The shock curve has the
+    same slope there (the Taub adiabat and the isentrope osculate: the entropy jump of a weak
+    shock is third order, Landau & Lifshitz §86), so this is the slope of the whole wave curve.
     """
-    tol = ti.static(TOL_F64 if _is_f64() else TOL_F32)
-    max_iter = ti.static(MAX_ITER_F64 if _is_f64() else MAX_ITER_F32)
-    lnp_max = ti.static(LNP_MAX_F64 if _is_f64() else LNP_MAX_F32)
-    eps = ti.static(_eps())
-    sl = _side(n_l, p_l, vn_l, vt_l, -1.0, gamma_ad)
-    sr = _side(n_r, p_r, vn_r, vt_r, 1.0, gamma_ad)
-    # root of S(x) = u_L(x) + u_R(x) = s0 + Δu_L(x) + Δu_R(x), increasing in x = ln p
+    th2 = s[_E] / (1.0 + s[_E])  # tanh²φ = (H−1)/H
+    one_m_cs2 = 1.0 - (gamma_ad - 1.0) * th2
+    alpha = s[_ALPHA]
+    f = 0.0
+    if alpha <= 1.0:
+        f = ti.sqrt(1.0 + alpha * alpha * one_m_cs2) / (1.0 + alpha * alpha)
+    else:  # no overflow of α² for α ≫ 1
+        b = 1.0 / alpha
+        f = b * ti.sqrt(b * b + one_m_cs2) / (1.0 + b * b)
+    return f * ti.sqrt((gamma_ad - 1.0) * th2) / gamma_ad
+
+
+@ti.func
+def _linear(sl, sr, gamma_ad, limit):
+    """Star state of the two wave curves linearised at their own states (weak waves).
+
+    u_s(x) ≈ u_s + k_s (x − x_s), k_s = :func:`_slope`, makes S(x) = u_L(x) + u_R(x) = 0 linear:
+
+        x* − x_L = (k_R Δx − s0)/(k_L + k_R),   x* − x_R = (−k_L Δx − s0)/(k_L + k_R),
+
+    Δx = x_R − x_L = ln(p_R/p_L), s0 = u_L + u_R, and the contact rapidity is
+    y* = ½[(u_R + k_R (x* − x_R)) − (u_L + k_L (x* − x_L))].  Returns (x* − x_L, x* − x_R, y*, weak),
+    weak = both |x* − x_s| < ``limit`` (strict: limit 0 is never weak); the values are 0 otherwise.
+    The error in x* is second order in max|x* − x_s| (the wave curves' curvature).
+    """
+    k_l = _slope(sl, gamma_ad)
+    k_r = _slope(sr, gamma_ad)
+    dx = sr[_LNP] - sl[_LNP]
+    if ti.abs(dx) < 0.1:  # ln(p_R/p_L) to full relative precision
+        dx = _log1p((sr[_P] - sl[_P]) / sl[_P])
     s0 = sl[_U] + sr[_U]
-    x_min = ti.min(sl[_LNP], sr[_LNP])
-    x_max = ti.max(sl[_LNP], sr[_LNP])
-    lo = -_FAR
-    hi = ti.max(lnp_max, x_max)
-    x = x_min  # last evaluated point (not the vacuum probe) and its data
-    du_l, d_l, du_r, d_r = 0.0, 0.0, 0.0, 0.0
-    x_next = x_min
-    first, probe, try_guess, vacuum = True, False, True, False
-    # two-rarefaction estimate with the cold-gas law φ ∝ p^κ, κ = 1/(2X) (cf. Toro's TRRS)
-    kappa = 0.5 * (gamma_ad - 1.0) / gamma_ad
-    big_phi = sl[_PHI] + sr[_PHI] - 0.5 * ti.sqrt(gamma_ad - 1.0) * s0
-    psi = (sl[_PHI] * ti.exp(-kappa * (sl[_LNP] - x_min)) + sr[_PHI] * ti.exp(-kappa * (sr[_LNP] - x_min)))
-    guess = x_min
-    guess_ok = big_phi > 0.0 and psi > 0.0
-    if guess_ok:
-        guess = ti.min(x_min + (ti.log(big_phi) - ti.log(psi)) / kappa, x_max + MAX_NEWTON_STEP)
-    # a guess above p_min is evaluated first and Newton goes on from it: the p_min evaluation is
-    # saved (weak waves take 2 evaluations, not 3); should an iterate fall below p_min, the
-    # vacuum test S(−∞) ≥ 0 is made before it is evaluated
-    vac_checked = False  # set once S(−∞) has been evaluated
-    pending = 2.0 * _FAR  # a Newton iterate waiting for the vacuum test
-    if guess_ok and guess > x_min + tol * (1.0 + ti.abs(x_min)) and guess < hi:
-        try_guess, first = False, False
-        x_next = guess
-    step = 1.0  # step doubling while the bracket is open below
-    dx = 0.0
-    v_star = 0.0
-    evals = 0
-    for _ in range(max_iter + 3):
-        a, da = _curve(x_next, sl, gamma_ad)
-        b, db = _curve(x_next, sr, gamma_ad)
-        evals += 1
-        newton = True
-        if probe:  # S(−∞) ≥ 0: the vacuum fronts separate
-            probe = False
-            vac_checked = True
-            if s0 + (a + b) >= 0.0:
-                vacuum = True
-                v_star = _odd_tanh(0.5 * ((sr[_U] + b) - (sl[_U] + a)))
-                break
-            if pending < _FAR:  # no vacuum: go on to the Newton iterate that asked for the test
-                x_next = pending
-                pending = 2.0 * _FAR
-                newton = False
-        else:
-            x = x_next
-            du_l, d_l, du_r, d_r = a, da, b, db
-            if s0 + (du_l + du_r) > 0.0:
-                hi = x
-            else:
-                lo = x
-            if first:
-                first = False
-                if s0 + (du_l + du_r) > 0.0:  # p* < p_min: two rarefactions, or a vacuum
-                    probe = True
-                    x_next = -_FAR
+    den = k_l + k_r
+    num_l = k_r * dx - s0
+    num_r = -k_l * dx - s0
+    weak = den > 0.0 and ti.abs(num_l) < limit * den and ti.abs(num_r) < limit * den
+    d_l, d_r, y = 0.0, 0.0, 0.0
+    if weak:
+        d_l = num_l / den
+        d_r = num_r / den
+        y = 0.5 * ((sr[_U] + k_r * d_r) - (sl[_U] + k_l * d_l))
+    return d_l, d_r, y, weak
+
+
+def make_solve_iter(tol=None, guess="two_rarefaction"):
+    """The root finder :func:`solve_iter` with compile-time options (defaults: the registered solver).
+
+    ``tol`` replaces the Newton tolerance TOL_F64/TOL_F32 on |Δ ln p| / (1 + |ln p|); ``guess`` is
+    ``"two_rarefaction"`` (the cold-gas two-rarefaction estimate) or ``"linear"``: pairs whose
+    linearised waves (:func:`_linear`) change ln p by less than ``LINEAR_GUESS_MAX`` start from the
+    linearised star pressure, the others from the two-rarefaction estimate.
+    """
+    if guess not in GUESSES:
+        raise ValueError(f"guess={guess!r}: expected one of {', '.join(GUESSES)}")
+    if tol is not None and not tol > 0.0:
+        raise ValueError(f"tol={tol!r}: expected a positive number")
+    tol_option, guess_option = tol, guess
+
+    @ti.func
+    def solve_iter(n_l, p_l, vn_l, vt_l, n_r, p_r, vn_r, vt_r, gamma_ad):
+        """:func:`solve` without the canonical orientation, also returning the number of evaluations.
+
+        One loop evaluates both wave curves at x_next, in this order: the two-rarefaction estimate
+        if it lies above p_min (when the root lies above it, neither p_min nor the vacuum needs a
+        test); else x = ln p_min (which side of p_min the root lies); x = −∞ if p* < p_min (vacuum
+        test); the two-rarefaction estimate; then Newton steps.  A single call site per side keeps the inlined code small.
+        """
+        tol = ti.static(_tol(tol_option))
+        max_iter = ti.static(MAX_ITER_F64 if _is_f64() else MAX_ITER_F32)
+        lnp_max = ti.static(LNP_MAX_F64 if _is_f64() else LNP_MAX_F32)
+        eps = ti.static(_eps())
+        sl = _side(n_l, p_l, vn_l, vt_l, -1.0, gamma_ad)
+        sr = _side(n_r, p_r, vn_r, vt_r, 1.0, gamma_ad)
+        # root of S(x) = u_L(x) + u_R(x) = s0 + Δu_L(x) + Δu_R(x), increasing in x = ln p
+        s0 = sl[_U] + sr[_U]
+        x_min = ti.min(sl[_LNP], sr[_LNP])
+        x_max = ti.max(sl[_LNP], sr[_LNP])
+        lo = -_FAR
+        hi = ti.max(lnp_max, x_max)
+        x = x_min  # last evaluated point (not the vacuum probe) and its data
+        du_l, d_l, du_r, d_r = 0.0, 0.0, 0.0, 0.0
+        x_next = x_min
+        first, probe, try_guess, vacuum = True, False, True, False
+        # two-rarefaction estimate with the cold-gas law φ ∝ p^κ, κ = 1/(2X) (cf. Toro's TRRS)
+        kappa = 0.5 * (gamma_ad - 1.0) / gamma_ad
+        big_phi = sl[_PHI] + sr[_PHI] - 0.5 * ti.sqrt(gamma_ad - 1.0) * s0
+        psi = (sl[_PHI] * ti.exp(-kappa * (sl[_LNP] - x_min)) + sr[_PHI] * ti.exp(-kappa * (sr[_LNP] - x_min)))
+        guess = x_min
+        guess_ok = big_phi > 0.0 and psi > 0.0
+        if guess_ok:
+            guess = ti.min(x_min + (ti.log(big_phi) - ti.log(psi)) / kappa, x_max + MAX_NEWTON_STEP)
+        if ti.static(guess_option == "linear"):  # weak waves: the linearised star state instead
+            lin_l, lin_r, lin_y, weak = _linear(sl, sr, gamma_ad, LINEAR_GUESS_MAX)
+            if weak:
+                guess, guess_ok = sl[_LNP] + lin_l, True
+        # a guess above p_min is evaluated first and Newton goes on from it: the p_min evaluation is
+        # saved (weak waves take 2 evaluations, not 3); should an iterate fall below p_min, the
+        # vacuum test S(−∞) ≥ 0 is made before it is evaluated
+        vac_checked = False  # set once S(−∞) has been evaluated
+        pending = 2.0 * _FAR  # a Newton iterate waiting for the vacuum test
+        if guess_ok and guess > x_min + tol * (1.0 + ti.abs(x_min)) and guess < hi:
+            try_guess, first = False, False
+            x_next = guess
+        step = 1.0  # step doubling while the bracket is open below
+        dx = 0.0
+        v_star = 0.0
+        evals = 0
+        for _ in range(max_iter + 3):
+            a, da = _curve(x_next, sl, gamma_ad)
+            b, db = _curve(x_next, sr, gamma_ad)
+            evals += 1
+            newton = True
+            if probe:  # S(−∞) ≥ 0: the vacuum fronts separate
+                probe = False
+                vac_checked = True
+                if s0 + (a + b) >= 0.0:
+                    vacuum = True
+                    v_star = _odd_tanh(0.5 * ((sr[_U] + b) - (sl[_U] + a)))
+                    break
+                if pending < _FAR:  # no vacuum: go on to the Newton iterate that asked for the test
+                    x_next = pending
+                    pending = 2.0 * _FAR
                     newton = False
-        if newton and try_guess:
-            try_guess = False
-            if guess_ok and guess > lo and guess < hi and ti.abs(guess - x) > tol * (1.0 + ti.abs(x)):
-                x_next = guess
-                newton = False
-        if newton:
-            s_x = s0 + (du_l + du_r)
-            # S is known to round-off only: stop when it is zero to that precision
-            if ti.abs(s_x) <= 8.0 * eps * (ti.abs(sl[_U]) + ti.abs(sr[_U]) + ti.abs(du_l) + ti.abs(du_r)):
-                dx = 0.0
-                break
-            dx = MAX_NEWTON_STEP  # a non-positive slope (never seen) forces the fallback
-            if d_l + d_r > 0.0:
-                dx = ti.min(ti.max(-s_x / (d_l + d_r), -MAX_NEWTON_STEP), MAX_NEWTON_STEP)
-            if ti.abs(dx) <= tol * (1.0 + ti.abs(x)):
-                break
-            x_new = x + dx
-            if not (x_new > lo and x_new < hi):  # Newton left the bracket
-                if lo > -_FAR:
-                    x_new = 0.5 * (lo + hi)
+            else:
+                x = x_next
+                du_l, d_l, du_r, d_r = a, da, b, db
+                if s0 + (du_l + du_r) > 0.0:
+                    hi = x
                 else:
-                    x_new = hi - step
-                    step *= 2.0
-            dx = x_new - x
-            if ti.abs(dx) <= tol * (1.0 + ti.abs(x)):  # bracket collapsed
-                break
-            x_next = x_new
-            if x_new < x_min and not vac_checked:  # below p_min (guess-first path): vacuum?
-                probe = True
-                pending = x_new
-                x_next = -_FAR
-    p_star = 0.0
-    if not vacuum:
-        # the last (tiny) step is taken to first order, without another evaluation
-        p_star = ti.exp(x + dx)
-        v_star = _odd_tanh(0.5 * ((sr[_U] + (du_r + d_r * dx)) - (sl[_U] + (du_l + d_l * dx))))
-    return p_star, v_star, evals
+                    lo = x
+                if first:
+                    first = False
+                    if s0 + (du_l + du_r) > 0.0:  # p* < p_min: two rarefactions, or a vacuum
+                        probe = True
+                        x_next = -_FAR
+                        newton = False
+            if newton and try_guess:
+                try_guess = False
+                if guess_ok and guess > lo and guess < hi and ti.abs(guess - x) > tol * (1.0 + ti.abs(x)):
+                    x_next = guess
+                    newton = False
+            if newton:
+                s_x = s0 + (du_l + du_r)
+                # S is known to round-off only: stop when it is zero to that precision
+                if ti.abs(s_x) <= 8.0 * eps * (ti.abs(sl[_U]) + ti.abs(sr[_U]) + ti.abs(du_l) + ti.abs(du_r)):
+                    dx = 0.0
+                    break
+                dx = MAX_NEWTON_STEP  # a non-positive slope (never seen) forces the fallback
+                if d_l + d_r > 0.0:
+                    dx = ti.min(ti.max(-s_x / (d_l + d_r), -MAX_NEWTON_STEP), MAX_NEWTON_STEP)
+                if ti.abs(dx) <= tol * (1.0 + ti.abs(x)):
+                    break
+                x_new = x + dx
+                if not (x_new > lo and x_new < hi):  # Newton left the bracket
+                    if lo > -_FAR:
+                        x_new = 0.5 * (lo + hi)
+                    else:
+                        x_new = hi - step
+                        step *= 2.0
+                dx = x_new - x
+                if ti.abs(dx) <= tol * (1.0 + ti.abs(x)):  # bracket collapsed
+                    break
+                x_next = x_new
+                if x_new < x_min and not vac_checked:  # below p_min (guess-first path): vacuum?
+                    probe = True
+                    pending = x_new
+                    x_next = -_FAR
+        p_star = 0.0
+        if not vacuum:
+            # the last (tiny) step is taken to first order, without another evaluation
+            p_star = ti.exp(x + dx)
+            v_star = _odd_tanh(0.5 * ((sr[_U] + (du_r + d_r * dx)) - (sl[_U] + (du_l + d_l * dx))))
+        return p_star, v_star, evals
+
+    return solve_iter
+
+
+solve_iter = make_solve_iter()
 
 
 @register("exact")
@@ -435,6 +516,24 @@ def solve(n_l, p_l, vn_l, vt_l, n_r, p_r, vn_r, vt_r, gamma_ad):
     return p_star, v_star
 
 
+def make_solver(tol=None, guess="two_rarefaction"):
+    """A pair solver (registry signature) like :func:`solve`, built on ``make_solve_iter(tol, guess)``.
+
+    The canonical orientation is that of :func:`solve` (:func:`._pair.mirror_symmetric`), so the
+    defaults give :func:`solve`'s results; the options are for measuring their cost and accuracy.
+    """
+    from ._pair import mirror_symmetric  # _pair imports this module
+
+    iterate = make_solve_iter(tol, guess)
+
+    @ti.func
+    def core(n_l, p_l, vn_l, vt_l, n_r, p_r, vn_r, vt_r, gamma_ad):
+        p_star, v_star, _ = iterate(n_l, p_l, vn_l, vt_l, n_r, p_r, vn_r, vt_r, gamma_ad)
+        return p_star, v_star
+
+    return mirror_symmetric(core, f"Exact SR Riemann solver, tol={tol}, guess={guess}.")
+
+
 @ti.kernel
 def solve_batch(solver: ti.template(), n_l: ti.types.ndarray(), p_l: ti.types.ndarray(),
                 vn_l: ti.types.ndarray(), vt_l: ti.types.ndarray(), n_r: ti.types.ndarray(),
@@ -456,6 +555,20 @@ def solve_iter_batch(n_l: ti.types.ndarray(), p_l: ti.types.ndarray(), vn_l: ti.
     """Diagnostics: like ``solve_batch(solve, ...)`` plus the wave-curve evaluation count."""
     for i in range(n_l.shape[0]):
         p, v, m = solve_iter(n_l[i], p_l[i], vn_l[i], vt_l[i], n_r[i], p_r[i], vn_r[i], vt_r[i], gamma_ad)
+        p_star[i] = p
+        v_star[i] = v
+        evals[i] = m
+
+
+@ti.kernel
+def solve_iter_batch_with(iterate: ti.template(), n_l: ti.types.ndarray(), p_l: ti.types.ndarray(),
+                          vn_l: ti.types.ndarray(), vt_l: ti.types.ndarray(), n_r: ti.types.ndarray(),
+                          p_r: ti.types.ndarray(), vn_r: ti.types.ndarray(), vt_r: ti.types.ndarray(),
+                          gamma_ad: float, p_star: ti.types.ndarray(), v_star: ti.types.ndarray(),
+                          evals: ti.types.ndarray()):
+    """:func:`solve_iter_batch` for a root finder made by :func:`make_solve_iter`."""
+    for i in range(n_l.shape[0]):
+        p, v, m = iterate(n_l[i], p_l[i], vn_l[i], vt_l[i], n_r[i], p_r[i], vn_r[i], vt_r[i], gamma_ad)
         p_star[i] = p
         v_star[i] = v
         evals[i] = m
