@@ -193,21 +193,25 @@ class Simulation:
 
     # ---- profiling ------------------------------------------------------------------------------
     timings: dict | None = None  # pass name -> list of seconds, when profiling
+    cpu_timings: dict | None = None  # the same in process CPU seconds
 
     def profile(self, on: bool = True):
-        """Record the wall time of every pass of :meth:`step` into ``self.timings`` (each pass is
-        synchronised with the device, so this slows a GPU run a little)."""
+        """Record the wall time of every pass of :meth:`step` into ``self.timings`` and the process
+        CPU time (all threads) into ``self.cpu_timings`` (each pass is synchronised with the device,
+        so this slows a GPU run a little; on a shared CPU the CPU time is the steadier measure)."""
         self.timings = {} if on else None
+        self.cpu_timings = {} if on else None
 
     @contextlib.contextmanager
     def _timed(self, name):
         import taichi as ti
 
         ti.sync()
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         yield
         ti.sync()
         self.timings.setdefault(name, []).append(time.perf_counter() - t0)
+        self.cpu_timings.setdefault(name, []).append(time.process_time() - c0)
 
     def _timer(self, name):
         return self._timed(name) if self.timings is not None else contextlib.nullcontext()

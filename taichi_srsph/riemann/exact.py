@@ -305,7 +305,8 @@ def _slope(s, gamma_ad):
     The rarefaction slope F c_s/Γ (Pons+00 ODE, module docstring) at φ_b = φ_a, where α = γ v^t
     and c_s² = (Γ−1) tanh²φ = (Γ−1)(H−1)/H: F = √(1+α²(1−c_s²))/(1+α²).  The shock curve has the
     same slope there (the Taub adiabat and the isentrope osculate: the entropy jump of a weak
-    shock is third order, Landau & Lifshitz §86), so this is the slope of the whole wave curve.
+    shock is third order in its strength; Landau & Lifshitz, Fluid Mechanics ch. IX, and Thorne
+    1973 for the Taub adiabat), so this is the slope of the whole wave curve.
     """
     th2 = s[_E] / (1.0 + s[_E])  # tanh²φ = (H−1)/H
     one_m_cs2 = 1.0 - (gamma_ad - 1.0) * th2
@@ -330,7 +331,12 @@ def _linear(sl, sr, gamma_ad, limit):
     Δx = x_R − x_L = ln(p_R/p_L), s0 = u_L + u_R, and the contact rapidity is
     y* = ½[(u_R + k_R (x* − x_R)) − (u_L + k_L (x* − x_L))].  Returns (x* − x_L, x* − x_R, y*, weak),
     weak = both |x* − x_s| < ``limit`` (strict: limit 0 is never weak); the values are 0 otherwise.
-    The error in x* is second order in max|x* − x_s| (the wave curves' curvature).
+    The error in x* is second order in the strength max|x* − x_s| (the wave curves' curvature).
+
+    No vacuum below strength X/2 (> ½ for every Γ): along a rarefaction curve d ln k/dx < 2/X
+    (d ln c_s/dx = 1/(2XH), d ln α/dx = −(H−1)/(XH), |∂ ln F/∂ ln α| < 2; the c_s in F only lowers it),
+    so the full rarefaction to p = 0 spans U_s ≥ k_s X/2 in u; a vacuum needs s0 ≥ U_L + U_R, and
+    then one of |x* − x_s| ≥ s0/(k_L + k_R) ≥ X/2.
     """
     k_l = _slope(sl, gamma_ad)
     k_r = _slope(sr, gamma_ad)
@@ -397,16 +403,21 @@ def make_solve_iter(tol=None, guess="two_rarefaction"):
         guess_ok = big_phi > 0.0 and psi > 0.0
         if guess_ok:
             guess = ti.min(x_min + (ti.log(big_phi) - ti.log(psi)) / kappa, x_max + MAX_NEWTON_STEP)
+        no_vacuum = False
         if ti.static(guess_option == "linear"):  # weak waves: the linearised star state instead
             lin_l, lin_r, lin_y, weak = _linear(sl, sr, gamma_ad, LINEAR_GUESS_MAX)
             if weak:
-                guess, guess_ok = sl[_LNP] + lin_l, True
+                guess, guess_ok, no_vacuum = sl[_LNP] + lin_l, True, True
         # a guess above p_min is evaluated first and Newton goes on from it: the p_min evaluation is
         # saved (weak waves take 2 evaluations, not 3); should an iterate fall below p_min, the
         # vacuum test S(−∞) ≥ 0 is made before it is evaluated
         vac_checked = False  # set once S(−∞) has been evaluated
+        if ti.static(guess_option == "linear"):
+            # strength < LINEAR_GUESS_MAX < X/2 rules a vacuum out (_linear): no S(−∞), and the
+            # guess goes first even below p_min
+            vac_checked = no_vacuum
         pending = 2.0 * _FAR  # a Newton iterate waiting for the vacuum test
-        if guess_ok and guess > x_min + tol * (1.0 + ti.abs(x_min)) and guess < hi:
+        if guess_ok and (guess > x_min + tol * (1.0 + ti.abs(x_min)) or vac_checked) and guess < hi:
             try_guess, first = False, False
             x_next = guess
         step = 1.0  # step doubling while the bracket is open below

@@ -1,0 +1,89 @@
+"""SPH runs with riemann=adaptive against riemann=exact: errors and the wall time of the pair pass.
+
+    python tools/adaptive_sph.py [--only sod,tangential,sod2d] [--thresholds 0.01,0.03,0.1]
+                                 [--out docs/results/adaptive_sph.json]
+
+Cases: ``sod`` at n_left = 800, ``tangential`` (v^t_L = v^t_R = 0.9) at 400 | 400, ``sod2d`` at
+3000 particles, each with ``riemann=exact`` and ``riemann=adaptive`` at every threshold.  Per run:
+the scene's L1 errors (volume-weighted, against the exact solution), the star-plateau median errors,
+and from :meth:`Simulation.profile` the median and total wall and process CPU time (all threads)
+of the pair-force pass ("forces": pair count, solve, gather) and of the whole step, over all
+steps after the first two (compilation).  Timings on a shared 2-core machine: compare within one
+invocation only; the CPU times are the steadier.
+"""
+import argparse
+import json
+import os
+import statistics
+import sys
+import time
+
+from taichi_srsph import runner
+from taichi_srsph.simulation import Simulation
+
+CASES = {"sod": {"n_left": 800}, "tangential": {"n_left": 400, "n_right": 400},
+         "sod2d": {"particles": 3000}}
+
+
+class _Profiled(Simulation):
+    """A Simulation that records the wall time of each pass (the last one built is kept)."""
+
+    last = None
+
+    def __init__(self, *args, **kw):
+        super().__init__(*args, **kw)
+        self.profile(True)
+        _Profiled.last = self
+
+
+def run(scene, over):
+    runner.Simulation = _Profiled  # the runner builds its Simulation through this name
+    try:
+        res = runner.run_scene(scene, over)
+    finally:
+        runner.Simulation = Simulation
+    s, d = res.summary, res.summary["diagnostics"]
+    timings = {k: v[2:] for k, v in _Profiled.last.timings.items()}
+    cpu = {k: v[2:] for k, v in _Profiled.last.cpu_timings.items()}
+    steps = [sum(x) for x in zip(*timings.values())]
+    cpu_steps = [sum(x) for x in zip(*cpu.values())]
+    return {"status": s["status"], "steps": s["steps"], "wall_seconds": s["wall_seconds"], "l1": d.get("l1"),
+            "plateaus": {side: {k: e.get(k + "_relerr") for k in ("p", "vx", "n")}
+                         for side, e in d.get("plateaus", {}).items()},
+            "forces_median_ms": 1e3 * statistics.median(timings["forces"]),
+            "forces_total_s": sum(timings["forces"]), "step_median_ms": 1e3 * statistics.median(steps),
+            "step_total_s": sum(steps), "forces_cpu_median_ms": 1e3 * statistics.median(cpu["forces"]),
+            "forces_cpu_total_s": sum(cpu["forces"]), "step_cpu_median_ms": 1e3 * statistics.median(cpu_steps),
+            "step_cpu_total_s": sum(cpu_steps)}
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--only", default="")
+    ap.add_argument("--thresholds", default="0.01,0.03,0.1")
+    ap.add_argument("--out", default="docs/results/adaptive_sph.json")
+    args = ap.parse_args()
+    only = set(filter(None, args.only.split(",")))
+    data = {"command": "python tools/adaptive_sph.py " + " ".join(sys.argv[1:]), "runs": {}}
+    if os.path.exists(args.out):
+        with open(args.out) as fh:
+            data["runs"] = json.load(fh).get("runs", {})
+    solvers = [("exact", {"riemann": "exact"})] + [
+        (f"adaptive_{t}", {"riemann": "adaptive", "riemann_threshold": float(t)}) for t in args.thresholds.split(",")]
+    for scene, over in CASES.items():
+        if only and scene not in only:
+            continue
+        rows = data["runs"].setdefault(scene, {"overrides": over})
+        for name, extra in solvers:
+            t0 = time.time()
+            rows[name] = run(scene, {**over, **extra})
+            r = rows[name]
+            print(f"{scene} {name}: {r['status']} {r['steps']} steps in {time.time() - t0:.0f} s; L1 {r['l1']}; "
+                  f"plateaus {r['plateaus']}; forces {r['forces_cpu_median_ms']:.2f} ms CPU/step "
+                  f"(step {r['step_cpu_median_ms']:.2f}; wall {r['forces_median_ms']:.2f} / {r['step_median_ms']:.2f})", file=sys.stderr, flush=True)
+            with open(args.out, "w") as fh:
+                json.dump(data, fh, indent=1)
+
+
+if __name__ == "__main__":
+    main()
