@@ -474,6 +474,44 @@ def test_array_api_takes_either_sign_of_vt(ti_f64, solver):
         assert_printed(float(v9), "0.319371")
 
 
+def test_root_finder_options(ti_f64):
+    """make_solver's defaults are solve; guess='linear' and a looser tol agree with it to the solver's
+    accuracy with fewer evaluations, and find the same vacua (the linear guess skips the vacuum
+    test only below strength ½ < X/2)."""
+    rng = np.random.default_rng(21)
+    n, p, vn, vt = _random_states(rng, 4000, True)
+    jump = lambda: np.exp(0.02 * rng.standard_normal(4000))  # noqa: E731
+    weak = (n, p, vn, vt, n * jump(), p * jump(), np.clip(vn + 0.01 * rng.standard_normal(4000), -0.95, 0.95),
+            vt * 0.99)
+    strong = _random_states(rng, 4000, True) + _random_states(rng, 4000, True)
+    states = [np.ascontiguousarray(np.concatenate([a, b])) for a, b in zip(weak, strong)]
+    size = len(states[0])
+    out = {}
+    for key, (tol, guess) in {"default": (None, "two_rarefaction"), "linear": (None, "linear"),
+                              "tol": (1e-8, "two_rarefaction")}.items():
+        p_s, v_s, evals = np.zeros(size), np.zeros(size), np.zeros(size, dtype=np.int32)
+        exact.solve_iter_batch_with(exact.make_solve_iter(tol, guess), *states, GAMMA, p_s, v_s, evals)
+        out[key] = p_s, v_s, evals
+    p_ref, v_ref = riemann.solve(*states, GAMMA)
+    p_d, v_d = np.zeros(size), np.zeros(size)
+    exact.solve_batch(exact.make_solver(), *states, GAMMA, p_d, v_d)
+    assert np.array_equal(p_d, p_ref) and np.array_equal(v_d, v_ref)
+    p_i, v_i, evals = np.zeros(size), np.zeros(size), np.zeros(size, dtype=np.int32)
+    exact.solve_iter_batch(*states, GAMMA, p_i, v_i, evals)
+    assert np.array_equal(evals, out["default"][2]) and np.array_equal(p_i, out["default"][0])
+    vac = p_ref == 0.0
+    assert vac.any()
+    for key in ("linear", "tol"):
+        p_s, v_s, evals = out[key]
+        assert np.array_equal(p_s == 0.0, vac)
+        # measured max |Δp/p| 2.3e-13 (linear: another path to the same root, within the 1.3e-12 of
+        # test_exact_against_reference) and 9e-16 (tol 1e-8), |Δv| ≤ 9e-16; mean evaluations on the
+        # weak half 4.24 (default), 2.96 (linear), 3.75 (tol 1e-8)
+        assert np.max(np.abs(p_s[~vac] / p_ref[~vac] - 1.0)) < 1.3e-12 and np.max(np.abs(v_s - v_ref)) < 3e-15
+        assert evals[:4000].mean() < out["default"][2][:4000].mean() - 0.4  # weak pairs: fewer
+        assert evals.mean() < out["default"][2].mean()
+
+
 def test_iteration_count(ti_f64):
     """Diagnostic kernel: the Newton iteration needs few wave-curve evaluations."""
     rng = np.random.default_rng(9)

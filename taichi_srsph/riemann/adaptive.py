@@ -55,7 +55,7 @@ def _make(theta: float):
     def core(n_l, p_l, vn_l, vt_l, n_r, p_r, vn_r, vt_r, gamma_ad):
         sl = _side(n_l, p_l, vn_l, vt_l, -1.0, gamma_ad)
         sr = _side(n_r, p_r, vn_r, vt_r, 1.0, gamma_ad)
-        d_l, d_r, y, weak = _linear(sl, sr, gamma_ad, ti.static(theta))
+        d_l, d_r, y, weak = _linear(sl, sr, vn_l, vn_r, gamma_ad, ti.static(theta))
         p_star, v_star = 0.0, 0.0
         if weak and ti.static(2.0 * theta) * (gamma_ad - 1.0) < gamma_ad:  # θ < X/2: no vacuum
             p_star = sl[_P] * ti.exp(d_l)
@@ -81,7 +81,7 @@ def strength_batch(n_l: ti.types.ndarray(), p_l: ti.types.ndarray(), vn_l: ti.ty
     for i in range(n_l.shape[0]):
         sl = _side(n_l[i], p_l[i], vn_l[i], vt_l[i], -1.0, gamma_ad)
         sr = _side(n_r[i], p_r[i], vn_r[i], vt_r[i], 1.0, gamma_ad)
-        d_l, d_r, y, weak = _linear(sl, sr, gamma_ad, 1e30)
+        d_l, d_r, y, weak = _linear(sl, sr, vn_l[i], vn_r[i], gamma_ad, 1e30)
         s = 1e30
         if weak:
             s = ti.max(ti.abs(d_l), ti.abs(d_r))

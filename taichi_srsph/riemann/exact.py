@@ -38,6 +38,10 @@ they are rewritten so that no step cancels catastrophically:
   difference of the jump u_b − u_a (kept to full relative precision) for shocks.  Stops at
   |Δ ln p| ≤ tol (1 + |ln p|), tol = 1e-12 (f64) or 1e-6 (f32), or when S is zero to round-off.
   Typically 4-7 evaluations of the two wave curves (Newton converges quadratically).
+  :func:`make_solve_iter` / :func:`make_solver` build the same root finder with a different
+  tolerance or with the linearised star state (:func:`_linear`) as the weak-wave starting point,
+  which also rules a vacuum out and so skips the S(−∞) test (compile-time options; the
+  registered solver keeps the defaults).
 * **Vacuum.**  If the two full rarefactions separate (S(−∞) ≥ 0): p* = 0 and v* = the velocity
   of rapidity midway between the two vacuum fronts.
 
@@ -321,7 +325,7 @@ def _slope(s, gamma_ad):
 
 
 @ti.func
-def _linear(sl, sr, gamma_ad, limit):
+def _linear(sl, sr, vn_l, vn_r, gamma_ad, limit):
     """Star state of the two wave curves linearised at their own states (weak waves).
 
     u_s(x) ≈ u_s + k_s (x − x_s), k_s = :func:`_slope`, makes S(x) = u_L(x) + u_R(x) = 0 linear:
@@ -329,7 +333,10 @@ def _linear(sl, sr, gamma_ad, limit):
         x* − x_L = (k_R Δx − s0)/(k_L + k_R),   x* − x_R = (−k_L Δx − s0)/(k_L + k_R),
 
     Δx = x_R − x_L = ln(p_R/p_L), s0 = u_L + u_R, and the contact rapidity is
-    y* = ½[(u_R + k_R (x* − x_R)) − (u_L + k_L (x* − x_L))].  Returns (x* − x_L, x* − x_R, y*, weak),
+    y* = ½[(u_R + k_R (x* − x_R)) − (u_L + k_L (x* − x_L))].  s0 = atanh(v^n_R) − atanh(v^n_L) is
+    formed as atanh of the relative velocity (v^n_R − v^n_L)/(1 − v^n_L v^n_R), to full relative
+    precision: the difference of the two rapidities would carry an absolute error ε|u|, which 1/k
+    amplifies in x* for cold gas (the exact solver's stopping test tolerates that round-off).  Returns (x* − x_L, x* − x_R, y*, weak),
     weak = both |x* − x_s| < ``limit`` (strict: limit 0 is never weak); the values are 0 otherwise.
     The error in x* is second order in the strength max|x* − x_s| (the wave curves' curvature).
 
@@ -343,7 +350,13 @@ def _linear(sl, sr, gamma_ad, limit):
     dx = sr[_LNP] - sl[_LNP]
     if ti.abs(dx) < 0.1:  # ln(p_R/p_L) to full relative precision
         dx = _log1p((sr[_P] - sl[_P]) / sl[_P])
-    s0 = sl[_U] + sr[_U]
+    # 1 − ab = ½[(1−a)(1+b) + (1+a)(1−b)]: no cancellation for |v^n| → 1 (factors clamped as in
+    # _side for |v^n| rounded to 1)
+    eps = ti.static(_eps())
+    one_m_ab = 0.5 * (ti.max(1.0 - vn_l, 0.5 * eps) * ti.max(1.0 + vn_r, 0.5 * eps)
+                      + ti.max(1.0 + vn_l, 0.5 * eps) * ti.max(1.0 - vn_r, 0.5 * eps))
+    z = ti.min(ti.max((vn_r - vn_l) / one_m_ab, eps - 1.0), 1.0 - eps)
+    s0 = 0.5 * _log1p(2.0 * z / (1.0 - z))  # atanh z
     den = k_l + k_r
     num_l = k_r * dx - s0
     num_r = -k_l * dx - s0
@@ -362,7 +375,8 @@ def make_solve_iter(tol=None, guess="two_rarefaction"):
     ``tol`` replaces the Newton tolerance TOL_F64/TOL_F32 on |Δ ln p| / (1 + |ln p|); ``guess`` is
     ``"two_rarefaction"`` (the cold-gas two-rarefaction estimate) or ``"linear"``: pairs whose
     linearised waves (:func:`_linear`) change ln p by less than ``LINEAR_GUESS_MAX`` start from the
-    linearised star pressure, the others from the two-rarefaction estimate.
+    linearised star pressure, evaluated first even below p_min and with no vacuum test (a vacuum
+    needs a strength ≥ X/2 > LINEAR_GUESS_MAX), the others from the two-rarefaction estimate.
     """
     if guess not in GUESSES:
         raise ValueError(f"guess={guess!r}: expected one of {', '.join(GUESSES)}")
@@ -405,7 +419,7 @@ def make_solve_iter(tol=None, guess="two_rarefaction"):
             guess = ti.min(x_min + (ti.log(big_phi) - ti.log(psi)) / kappa, x_max + MAX_NEWTON_STEP)
         no_vacuum = False
         if ti.static(guess_option == "linear"):  # weak waves: the linearised star state instead
-            lin_l, lin_r, lin_y, weak = _linear(sl, sr, gamma_ad, LINEAR_GUESS_MAX)
+            lin_l, lin_r, lin_y, weak = _linear(sl, sr, vn_l, vn_r, gamma_ad, LINEAR_GUESS_MAX)
             if weak:
                 guess, guess_ok, no_vacuum = sl[_LNP] + lin_l, True, True
         # a guess above p_min is evaluated first and Newton goes on from it: the p_min evaluation is
