@@ -93,8 +93,8 @@ def parse_value(value: Any, kind: type) -> Any:
 NUMERICS = {
     "riemann": Param("exact", str, "pair Riemann solver (registry name)"),
     "riemann_threshold": Param(0.03, float, "riemann=adaptive: a pair whose two linearised waves both change "
-                               "ln P by less than this gets the closed-form linearised star state, the others "
-                               "the exact solver; ln P* then errs by < ~0.2 × this squared "
+                               "ln P by less than this (strength s) gets the closed-form linearised star state, "
+                               "the others the exact solver; |Δ ln P*| ≤ 0.22 s² for Γ ≤ 5/3, 0.52 s² at Γ = 2 "
                                "(docs/adaptive_solver.md; 0 = always exact)", lo=0.0, hi=1.0),
     "interp": Param("linear", str, "V²_ij interpolation (KIS25 §2.4)", choices=("linear", "cubic", "mean")),
     "recon": Param("muscl", str, "pair-state reconstruction", choices=("muscl", "first")),

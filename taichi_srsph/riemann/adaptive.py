@@ -18,8 +18,8 @@ pressure jump and the velocity jump in the units that set the error: the neglect
 terms are ½ k'_s (x* − x_s)², so ln p* errs by O(θ²) and y* by O(k θ²)
 (docs/adaptive_solver.md measures the constants).  A pure contact (equal p and v^n) has
 strength 0 and is solved exactly by both.  Strong pairs go to :func:`.exact.solve_iter`, so they
-are bit for bit the exact solver; a vacuum needs a strength above the full rarefaction's
-Δx ≥ X (two cold rarefactions) and so never passes a threshold θ ≤ 1 (config bound).
+are bit for bit the exact solver.  A vacuum needs a strength ≥ X/2 (:func:`.exact._linear`), and
+the linear branch also requires θ < X/2, so vacuum pairs always get the exact solver.
 θ = 0 makes every pair strong (strict inequality): identical to ``"exact"``.
 
 **Orientation.**  The pair is first put into the exact solver's canonical orientation
