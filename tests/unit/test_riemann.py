@@ -10,7 +10,7 @@ import pytest
 import taichi as ti
 
 from taichi_srsph import riemann
-from taichi_srsph.riemann import exact
+from taichi_srsph.riemann import batch, exact
 from taichi_srsph.riemann import reference as ref
 
 GAMMA = 5.0 / 3.0
@@ -457,6 +457,61 @@ def test_array_api_broadcasts(ti_f64):
     assert p.shape == (0,)
 
 
+@pytest.mark.parametrize("solver", sorted(riemann.SOLVERS))
+def test_array_api_takes_either_sign_of_vt(ti_f64, solver):
+    """p* and v* depend on v^t only through γ and A = Hγ|v^t| (Pons+00): ``solve`` takes |v^t|, so a
+    negative v^t gives the answer of its magnitude, for every registered solver."""
+    rng = np.random.default_rng(17)
+    left, right = _random_states(rng, 3000, True), _random_states(rng, 3000, True)
+    p, v = riemann.solve(*left, *right, GAMMA, solver=solver)
+    flip_l, flip_r = rng.random(3000) < 0.5, rng.random(3000) < 0.5
+    vt_l, vt_r = np.where(flip_l, -left[3], left[3]), np.where(flip_r, -right[3], right[3])
+    p_s, v_s = riemann.solve(*left[:3], vt_l, *right[:3], vt_r, GAMMA, solver=solver)
+    assert np.array_equal(p, p_s) and np.array_equal(v, v_s)
+    if solver == "exact":  # Pons+00 Table 1, v^t_L = v^t_R = 0.9, with the left one given as −0.9
+        p9, v9 = riemann.solve(1.0, 1000.0, 0.0, -0.9, 1.0, 0.01, 0.0, 0.9, GAMMA)
+        assert_printed(float(p9), "0.903733")
+        assert_printed(float(v9), "0.319371")
+
+
+def test_root_finder_options(ti_f64):
+    """make_solver's defaults are solve; guess='linear' and a looser tol agree with it to the solver's
+    accuracy with fewer evaluations, and find the same vacua (the linear guess skips the vacuum
+    test only below strength ½ < X/2)."""
+    rng = np.random.default_rng(21)
+    n, p, vn, vt = _random_states(rng, 4000, True)
+    jump = lambda: np.exp(0.02 * rng.standard_normal(4000))  # noqa: E731
+    weak = (n, p, vn, vt, n * jump(), p * jump(), np.clip(vn + 0.01 * rng.standard_normal(4000), -0.95, 0.95),
+            vt * 0.99)
+    strong = _random_states(rng, 4000, True) + _random_states(rng, 4000, True)
+    states = [np.ascontiguousarray(np.concatenate([a, b])) for a, b in zip(weak, strong)]
+    size = len(states[0])
+    out = {}
+    for key, (tol, guess) in {"default": (None, "two_rarefaction"), "linear": (None, "linear"),
+                              "tol": (1e-8, "two_rarefaction")}.items():
+        p_s, v_s, evals = np.zeros(size), np.zeros(size), np.zeros(size, dtype=np.int32)
+        exact.solve_iter_batch_with(exact.make_solve_iter(tol, guess), *states, GAMMA, p_s, v_s, evals)
+        out[key] = p_s, v_s, evals
+    p_ref, v_ref = riemann.solve(*states, GAMMA)
+    p_d, v_d = np.zeros(size), np.zeros(size)
+    batch.solve_batch(exact.make_solver(), *states, GAMMA, p_d, v_d)
+    assert np.array_equal(p_d, p_ref) and np.array_equal(v_d, v_ref)
+    p_i, v_i, evals = np.zeros(size), np.zeros(size), np.zeros(size, dtype=np.int32)
+    exact.solve_iter_batch(*states, GAMMA, p_i, v_i, evals)
+    assert np.array_equal(evals, out["default"][2]) and np.array_equal(p_i, out["default"][0])
+    vac = p_ref == 0.0
+    assert vac.any()
+    for key in ("linear", "tol"):
+        p_s, v_s, evals = out[key]
+        assert np.array_equal(p_s == 0.0, vac)
+        # measured max |Δp/p| 2.3e-13 (linear: another path to the same root, within the 1.3e-12 of
+        # test_exact_against_reference) and 9e-16 (tol 1e-8), |Δv| ≤ 9e-16; mean evaluations on the
+        # weak half 4.24 (default), 2.96 (linear), 3.75 (tol 1e-8)
+        assert np.max(np.abs(p_s[~vac] / p_ref[~vac] - 1.0)) < 1.3e-12 and np.max(np.abs(v_s - v_ref)) < 3e-15
+        assert evals[:4000].mean() < out["default"][2][:4000].mean() - 0.4  # weak pairs: fewer
+        assert evals.mean() < out["default"][2].mean()
+
+
 def test_iteration_count(ti_f64):
     """Diagnostic kernel: the Newton iteration needs few wave-curve evaluations."""
     rng = np.random.default_rng(9)
@@ -467,25 +522,3 @@ def test_iteration_count(ti_f64):
     evals = np.zeros(2000, dtype=np.int32)
     exact.solve_iter_batch(*states, GAMMA, p, v, evals)
     assert evals.mean() < 8 and evals.max() <= 20  # measured: mean 5.7, max 13
-
-
-@pytest.mark.parametrize("solver", sorted(riemann.SOLVERS))
-def test_solve_takes_either_sign_of_the_tangential_velocity(ti_f64, solver):
-    """p* and v* depend on vᵗ only through γ and A = Hγ|vᵗ|: ``riemann.solve`` gives every
-    registered solver |vᵗ|, so a negative vᵗ returns the answer of the positive one, bit for bit,
-    and the exact solver meets the reference for a pair with vᵗ_L < 0."""
-    rng = np.random.default_rng(11)
-    m = 200
-    n_l, n_r = rng.uniform(0.1, 10, m), rng.uniform(0.1, 10, m)
-    p_l, p_r = 10 ** rng.uniform(-3, 2, m), 10 ** rng.uniform(-3, 2, m)
-    vn_l, vn_r = rng.uniform(-0.5, 0.5, m), rng.uniform(-0.5, 0.5, m)
-    vt_l, vt_r = rng.uniform(0, 0.8, m), rng.uniform(0, 0.8, m)
-    sign_l, sign_r = rng.choice([-1.0, 1.0], m), rng.choice([-1.0, 1.0], m)
-    pos = riemann.solve(n_l, p_l, vn_l, vt_l, n_r, p_r, vn_r, vt_r, 5 / 3, solver=solver)
-    mixed = riemann.solve(n_l, p_l, vn_l, sign_l * vt_l, n_r, p_r, vn_r, sign_r * vt_r, 5 / 3, solver=solver)
-    assert np.array_equal(pos[0], mixed[0]) and np.array_equal(pos[1], mixed[1])
-    if solver == "exact":
-        state_l, state_r = (1.0, 0.01, 0.0, 0.617), (1.0, 10.0, -0.3, 0.0)
-        star = ref.star_state(state_l, state_r, 5 / 3)
-        p, v = riemann.solve(1.0, 0.01, 0.0, -0.617, 1.0, 10.0, -0.3, 0.0, 5 / 3)
-        assert p == pytest.approx(star.p_star, rel=1e-9) and v == pytest.approx(star.v_star, rel=1e-9, abs=1e-12)
