@@ -21,7 +21,7 @@ The default state is the left star state of Mignone & Bodo (2005) problem 1 (Γ 
 behind the shock that moves into the v = 0.9 inflow, where that problem's global Δt is set, so
 it runs at the full Courant number.  There the Euler drift x += vⁿΔt amplifies long sound waves
 (per step √(1 + (ωΔt)²/2) with forces centred at tⁿ⁺½), the trapezoid drift does not
-(``drift``, :mod:`taichi_srsph.hydro.integrator`); ``tools/sound_growth.py`` measures it.
+(``drift``, :mod:`taichi_srsph.hydro.integrator`; tests/test_drift.py).
 """
 from __future__ import annotations
 

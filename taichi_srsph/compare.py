@@ -83,12 +83,12 @@ def _bitwise(a: dict, b: dict) -> bool:
 
 
 def _run(scene, arch, precision, sets, steps, run_dir: Path, timeout):
-    from .subrun import run_scene_process
+    from .study import run_scene_child
 
     sets = list(sets) + ([f"max_steps={steps}"] if steps is not None else [])
     try:
-        s, reason, wall = run_scene_process(scene, run_dir, sets, ["--arch", arch, "--precision", precision],
-                                            timeout=timeout)
+        s, reason, wall = run_scene_child(scene, run_dir, sets, ["--arch", arch, "--precision", precision],
+                                          timeout=timeout)
     except subprocess.TimeoutExpired:
         return {"status": "timeout", "message": f"no result within {timeout:g} s"}
     if s is None:

@@ -30,13 +30,13 @@ from __future__ import annotations
 
 import csv
 import itertools
-import json
 import os
 import sys
 import time
 from pathlib import Path
 
 from .config import ConfigError
+from .study import Rows, run_scene_child
 
 ORDER = {"1": {"recon": "first", "halfstep": "false"}, "2": {"recon": "muscl", "halfstep": "true"}}
 CSV_COLUMNS = ["key", "status", "error", "l1_n", "l1_p", "l1_vx", "l1_vt", "run_seconds", "run_cpu_seconds",
@@ -117,9 +117,7 @@ def metric_value(diag: dict, metric: str):
 
 
 def _run_one(scene: str, over: dict, out: Path, metric: str) -> dict:
-    from .subrun import run_scene_process
-
-    s, reason, wall = run_scene_process(scene, out, [f"{k}={v}" for k, v in over.items()])
+    s, reason, wall = run_scene_child(scene, out, [f"{k}={v}" for k, v in over.items()])
     if s is None:
         return {"status": "error", "message": reason, "wall_seconds": wall}
     diag = s.get("diagnostics") or {}
@@ -148,19 +146,30 @@ def pareto(rows: list[dict]) -> list[dict]:
     return front
 
 
-def _write(out: Path, scene: str, vary, rows: list[dict], metric: str):
-    from . import io
+def study_rows(out: Path, scene: str, vary, metric: str) -> Rows:
+    """The study's rows in ``out/tradeoff.json`` (the finished ones: completed or stopped; a file
+    that is not valid JSON counts as none), saved with the study's settings and Pareto front."""
+    def document(rows):
+        return {"scene": scene, "vary": dict(vary), "metric": metric, "rows": rows,
+                "pareto": [r["key"] for r in pareto(rows)]}
 
+    rows = Rows(out / "tradeoff.json", field="rows", document=document, summary=True)
+    try:
+        rows.read(keep=lambda r: r.get("status") in ("completed", "stopped"))
+    except ValueError:
+        pass
+    return rows
+
+
+def _write(out: Path, rows: Rows):
     tmp = out / ".tradeoff.csv.tmp"
     with open(tmp, "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=CSV_COLUMNS, extrasaction="ignore")
         w.writeheader()
-        for r in rows:
+        for r in rows.values():
             w.writerow(r)
     os.replace(tmp, out / "tradeoff.csv")
-    front = [r["key"] for r in pareto(rows)]
-    io.write_summary(out / "tradeoff.json", {"scene": scene, "vary": dict(vary), "metric": metric,
-                                             "rows": rows, "pareto": front})
+    rows.save()
 
 
 def plot(out: Path, scene: str, rows: list[dict], metric: str):
@@ -204,15 +213,8 @@ def main(args) -> int:
     configs = configurations(scene, vary, fixed)
     out = Path(args.out) if args.out else Path("runs") / f"tradeoff_{args.name}"
     out.mkdir(parents=True, exist_ok=True)
-    rows = []
-    if (out / "tradeoff.json").exists():
-        try:
-            old = json.loads((out / "tradeoff.json").read_text())
-            rows = [r for r in old.get("rows", []) if r.get("status") in ("completed", "stopped")]
-        except ValueError:
-            rows = []
-    done = {r["key"] for r in rows}
-    todo = [(k, o) for k, o in configs if k not in done]
+    rows = study_rows(out, args.name, vary, args.metric)
+    todo = [(k, o) for k, o in configs if k not in rows]
     say = (lambda *a: None) if args.quiet else (lambda msg: print(msg, file=sys.stderr, flush=True))
     say(f"tradeoff {args.name}: {len(configs)} configurations, {len(configs) - len(todo)} already done")
     try:
@@ -220,28 +222,28 @@ def main(args) -> int:
             t0 = time.perf_counter()
             say(f"[{n}/{len(todo)}] {key} ...")
             row = {"key": key, "overrides": over, **_run_one(args.name, over, out / "runs" / _slug(key), args.metric)}
-            rows.append(row)
-            _write(out, args.name, vary, rows, args.metric)
+            rows.put(row, save=False)
+            _write(out, rows)
             err = row.get("error")
             say(f"[{n}/{len(todo)}] {key}: {row['status']}, error {err:.3g}" if err is not None else
                 f"[{n}/{len(todo)}] {key}: {row['status']} ({row.get('message')})")
             say(f"          run {row.get('run_seconds') or 0:.2f} s, {time.perf_counter() - t0:.1f} s wall")
     except KeyboardInterrupt:
         say("interrupted: the finished rows are kept; run the same command again to resume")
-        _write(out, args.name, vary, rows, args.metric)
-        plot(out, args.name, rows, args.metric)
+        _write(out, rows)
+        plot(out, args.name, rows.values(), args.metric)
         return 130
-    _write(out, args.name, vary, rows, args.metric)
-    png = plot(out, args.name, rows, args.metric)
+    _write(out, rows)
+    png = plot(out, args.name, rows.values(), args.metric)
     order = {k: i for i, (k, _) in enumerate(configs)}
     if not args.quiet:
         print(f"{'configuration':<44} {'status':<10} {'error':>10} {'run [s]':>9} {'p-steps/s':>10}")
-        for r in sorted(rows, key=lambda r: order.get(r["key"], 1e9)):
+        for r in sorted(rows.values(), key=lambda r: order.get(r["key"], 1e9)):
             e = f"{r['error']:.3e}" if r.get("error") is not None else "-"
             rs = f"{r['run_seconds']:.2f}" if r.get("run_seconds") else "-"
             ps = f"{r['particle_steps_per_second']:.3g}" if r.get("particle_steps_per_second") else "-"
             print(f"{r['key']:<44} {r['status']:<10} {e:>10} {rs:>9} {ps:>10}")
-        print(f"Pareto front: {', '.join(r['key'] for r in pareto(rows))}")
+        print(f"Pareto front: {', '.join(r['key'] for r in pareto(rows.values()))}")
         print(f"wrote {out / 'tradeoff.csv'}, {out / 'tradeoff.json'}" + (f", {png}" if png else ""))
     return 0
 

@@ -1,5 +1,6 @@
 """Work for tests/test_gpu.py, run in child processes:
-``python tests/device_checks.py ARCH PRECISION OUT_DIR [CHECK,...]`` (all checks by default).
+``python tests/device_checks.py ARCH PRECISION OUT_DIR [CHECK,...]`` (all checks by default), with the
+repository first on ``PYTHONPATH`` (tests/test_gpu.py starts it so).
 
 The parent runs it once on the GPU arch and once on cpu, at the same time, in the same precision;
 each initialises Taichi once (the kernels compile once per process) and writes its results under
@@ -12,9 +13,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
 
 #: scenes run for STEPS steps on both sides (small counts: the compile dominates on lavapipe).
 #: Sod's pressure ratio 10 lies exactly on the default C_cd threshold 10^C_cd, so whether its

@@ -1,7 +1,6 @@
 """The position update: the trapezoid drift x += ½(vⁿ + vⁿ⁺¹)Δt keeps a long sound wave from
 growing where the Euler drift x += vⁿΔt amplifies it (forces centred at tⁿ⁺½ by the half-step
-states; per step √(1 + (ωΔt)²/2)).  Scene sound1d; tools/sound_growth.py measures it at more
-wavelengths and variants (docs/results/sound_growth.json)."""
+states; per step √(1 + (ωΔt)²/2)).  Scene sound1d."""
 import numpy as np
 
 from taichi_srsph import runner

@@ -19,6 +19,8 @@ import sys
 import tempfile
 import time
 
+from taichi_srsph.study import child_env
+
 
 def export(rev: str, dest: str):
     arch = subprocess.run(["git", "archive", rev], check=True, capture_output=True).stdout
@@ -55,8 +57,7 @@ def main():
             cmd = [sys.executable, profiler, args.scene, "--steps", str(args.steps), "--out", out]
             for s in sets:
                 cmd += ["--set", s]
-            env = {**os.environ, "PYTHONPATH": trees[label], "TI_SKIP_VERSION_CHECK": "ON"}
-            subprocess.run(cmd, check=True, capture_output=True, env=env, cwd=trees[label])
+            subprocess.run(cmd, check=True, capture_output=True, env=child_env(root=trees[label]), cwd=trees[label])
             with open(out) as fh:
                 runs[label].append(json.load(fh))
             r = runs[label][-1]

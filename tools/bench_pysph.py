@@ -55,12 +55,12 @@ import os
 import platform
 import statistics
 import subprocess
-import sys
 import tempfile
 import time
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(HERE)
+from taichi_srsph.study import child_args, emit, run_function_child
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 GAMMA = 5.0 / 3.0
 LY, X_MIN, X_MAX, X0 = 0.1, -0.5, 0.5, 0.0
 RHO_L, P_L, RHO_R, P_R = 1.0, 1.0, 0.125, 0.1
@@ -68,7 +68,6 @@ RHO_L, P_L, RHO_R, P_R = 1.0, 1.0, 0.125, 0.1
 
 def sod_lattice(n):
     """The fluid lattices of our ``sod2d`` scene (buffers excluded): equal mass, spacing ratio √8."""
-    sys.path.insert(0, ROOT)
     from taichi_srsph import lattice
 
     len_l, len_r = X0 - X_MIN, X_MAX - X0
@@ -166,9 +165,7 @@ def child_pysph(n, threads, steps, repeat, warmup):
 
 # ---- child: ours -------------------------------------------------------------------------------
 def child_ours(n, precision, solver, threads, steps, repeat, warmup):
-    sys.path.insert(0, ROOT)
-    sys.path.insert(0, HERE)
-    import bench
+    import bench  # tools/bench.py: this script's directory is first on sys.path
     import taichi as ti
     from taichi.lang import impl
 
@@ -184,20 +181,14 @@ def child_ours(n, precision, solver, threads, steps, repeat, warmup):
 
 # ---- parent ------------------------------------------------------------------------------------
 def run_child(args: list, env: dict, timeout: float) -> dict:
-    cmd = [sys.executable, os.path.abspath(__file__), "--child", json.dumps(args)]
-    full_env = {**os.environ, "TI_SKIP_VERSION_CHECK": "ON", "PYTHONPATH": ROOT, **env}
+    """One configuration in a child process (this script with ``--child``); ``env``: its thread
+    settings.  A successful row gets the child's wall time and the requested particle count."""
     t0 = time.perf_counter()
-    try:
-        p = subprocess.run(cmd, env=full_env, capture_output=True, text=True, timeout=timeout)
-    except subprocess.TimeoutExpired:
-        return {"error": f"timed out after {timeout:.0f} s", "args": args}
-    for line in reversed(p.stdout.splitlines()):
-        if line.startswith("RESULT "):
-            row = json.loads(line[7:])
-            row["process_seconds"] = time.perf_counter() - t0
-            row["requested_particles"] = args[1]
-            return row
-    return {"error": f"exit {p.returncode}: {p.stderr[-2000:]}", "args": args}
+    row = run_function_child(__file__, args, timeout, env=env, args=args)
+    if "error" not in row:
+        row["process_seconds"] = time.perf_counter() - t0
+        row["requested_particles"] = args[1]
+    return row
 
 
 def versions() -> dict:
@@ -234,13 +225,11 @@ def main():
     args = ap.parse_args()
 
     if args.child:
-        spec = json.loads(args.child)
+        spec = child_args(args.child)
         fn = child_pysph if spec[0] == "pysph" else child_ours
-        row = fn(*spec[1:])
-        print("RESULT " + json.dumps(row), flush=True)
+        emit(fn(*spec[1:]))
         return
 
-    sys.path.insert(0, ROOT)
     from taichi_srsph import riemann
     solvers = list(riemann.SOLVERS) if args.solvers == "auto" else args.solvers.split(",")
     if "exact" in solvers:  # default numerics first

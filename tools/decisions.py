@@ -11,13 +11,10 @@ dissipation, first-order reconstruction as the baseline.  Rows already in the
 output file are kept (the study resumes).
 """
 import argparse
-import os
 import sys
 
 from taichi_srsph import runner
-
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _rows import load_rows, save_rows  # noqa: E402
+from taichi_srsph.study import Rows
 
 SCENES = {"sod": {"n_left": 800}, "blast": {"n_left": 1000},
           "tangential": {"n_left": 400, "n_right": 400, "vt_l": 0.9, "vt_r": 0.9}}
@@ -30,7 +27,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", default="docs/results/decisions.json")
     args = ap.parse_args()
-    rows = load_rows(args.out)
+    rows = Rows.load(args.out, indent=1)
     for scene, base in SCENES.items():
         for var in VARIANTS:
             key = scene + " " + (" ".join(f"{k}={v}" for k, v in var.items()) or "default")
@@ -39,12 +36,11 @@ def main():
             s = runner.run_scene(scene, {**base, **var}, quiet=True).summary
             d = s["diagnostics"]
             pl = d.get("plateaus", {})
-            rows[key] = {"key": key, "scene": scene, "variant": var, "status": s["status"], "steps": s["steps"],
-                         "wall_seconds": s["wall_seconds"], "l1": d.get("l1"),
-                         "plateau_relerr": {side: {q: pl[side].get(q + "_relerr") for q in ("p", "vx", "n")}
-                                            for side in pl}}
+            rows.put({"key": key, "scene": scene, "variant": var, "status": s["status"], "steps": s["steps"],
+                      "wall_seconds": s["wall_seconds"], "l1": d.get("l1"),
+                      "plateau_relerr": {side: {q: pl[side].get(q + "_relerr") for q in ("p", "vx", "n")}
+                                         for side in pl}})
             print(key, s["status"], d.get("l1"), file=sys.stderr, flush=True)
-            save_rows(args.out, rows, indent=1)
 
 
 if __name__ == "__main__":

@@ -14,28 +14,23 @@ are not included).  On a CPU Vulkan driver (lavapipe) the timings are not GPU sp
 import argparse
 import json
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
-
-from taichi_srsph import io  # noqa: E402
-from taichi_srsph.config import Numerics  # noqa: E402
-from taichi_srsph.kernel import CUTOFF  # noqa: E402
+from taichi_srsph import cli, io
+from taichi_srsph.config import Numerics
+from taichi_srsph.kernel import CUTOFF
 
 
 def compare(scene, arch, sets, steps, out: Path, precisions="f32,f64"):
-    cmd = [sys.executable, "-m", "taichi_srsph", "compare", scene, "--archs", f"cpu,{arch}", "--precision",
-           precisions, "--out", str(out), "--quiet"]
+    """The ``compare`` command on cpu and ``arch`` (each run in its own child process), its JSON."""
+    argv = ["compare", scene, "--archs", f"cpu,{arch}", "--precision", precisions, "--out", str(out), "--quiet"]
     if steps:
-        cmd += ["--steps", str(steps)]
+        argv += ["--steps", str(steps)]
     for s in sets:
-        cmd += ["--set", s]
-    subprocess.run(cmd, check=False, cwd=ROOT, capture_output=True, text=True)
+        argv += ["--set", s]
+    cli.main(argv)
     return json.loads((out / "compare.json").read_text())
 
 

@@ -12,8 +12,6 @@ against the exact star state (diagnostics.plateau_medians), steps and wall time.
 in the output file are kept (the study resumes).
 """
 import argparse
-import os
-import sys
 import time
 
 import numpy as np
@@ -21,9 +19,7 @@ import numpy as np
 from taichi_srsph import diagnostics
 from taichi_srsph.baselines.fv1d import SRHydro, run
 from taichi_srsph.riemann import reference
-
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _rows import load_rows, save_rows  # noqa: E402
+from taichi_srsph.study import Rows
 
 GAMMA = 5.0 / 3.0
 PROBLEMS = {"sod": ((1.0, 1.0, 0.0, 0.0), (0.125, 0.1, 0.0, 0.0), 0.35),
@@ -57,7 +53,7 @@ def main():
     ap.add_argument("--out", default="docs/results/grid_convergence.json")
     args = ap.parse_args()
     cells_list = [int(c) for c in args.cells.split(",")]
-    rows = load_rows(args.out)
+    rows = Rows.load(args.out, indent=1)
     series = [(pr, fl, lim, cells_list) for pr in PROBLEMS for fl, lim in VARIANTS]
     series += [(pr, "hllc", "first", [400]) for pr in PROBLEMS]
     for problem, flux, limiter, cl in series:
@@ -65,14 +61,13 @@ def main():
         for cells in cl:
             key = f"{problem} {flux} {limiter} cells={cells}"
             if key not in rows:
-                rows[key] = {"key": key, "problem": problem, "flux": flux, "limiter": limiter, "cells": cells,
-                             **measure(problem, flux, limiter, cells)}
-                save_rows(args.out, rows, indent=1)
-            row = rows[key]
+                rows.put({"key": key, "problem": problem, "flux": flux, "limiter": limiter, "cells": cells,
+                          **measure(problem, flux, limiter, cells)})
+            row = rows.get(key)
             if prev is not None and prev["cells"] * 2 == cells:
                 row["order"] = {k: float(np.log2(prev["l1"][k] / row["l1"][k])) for k in row["l1"]}
             prev = row
-    save_rows(args.out, rows, indent=1)
+    rows.save()
     print(f"{'problem':6s} {'flux':5s} {'limiter':7s} {'cells':>5s} {'L1(n)':>9s} {'L1(P)':>9s} {'L1(v)':>9s} "
           f"{'order n':>7s} {'order P':>7s} {'order v':>7s}  plateau |Δn|/n left/right")
     for r in rows.values():

@@ -44,8 +44,6 @@ import argparse
 import json
 import math
 import os
-import subprocess
-import sys
 import time
 
 import numpy as np
@@ -55,6 +53,7 @@ from taichi_srsph.baselines import fv1d_newton
 from taichi_srsph.baselines.fv1d import SRHydro, run
 from taichi_srsph.baselines.fv1d_newton import NewtonHydro
 from taichi_srsph.riemann import reference
+from taichi_srsph.study import run_scene_child
 
 GAMMA = 5.0 / 3.0
 N0, H0, T_END = 1.0, 11.0 / 6.0, 0.3
@@ -126,12 +125,11 @@ def sph_summary(particles, sph_dir, extra=()):
     name = f"vacuum1d_{particles}" + "".join(f"_{k}{v}" for k, v in extra)
     out = os.path.join(sph_dir, name)
     if not os.path.exists(os.path.join(out, "summary.json")):
-        cmd = [sys.executable, "-m", "taichi_srsph", "scene", "vacuum1d", "--set", f"particles={particles}",
-               "--no-movie", "--quiet", "--out", out]
-        for k, v in extra:
-            cmd += ["--set", f"{k}={v}"]
-        env = dict(os.environ, TI_SKIP_VERSION_CHECK="ON")
-        subprocess.run(cmd, check=True, env=env, stdout=subprocess.DEVNULL)
+        # the scene's own snapshot and frame times: the run of the command in the module docstring
+        summary, reason, _ = run_scene_child("vacuum1d", out, [f"particles={particles}",
+                                                             *(f"{k}={v}" for k, v in extra)], final_only=False)
+        if summary is None:
+            raise SystemExit(f"SPH run {out} failed: {reason}")
     with open(os.path.join(out, "summary.json")) as fh:
         summary = json.load(fh)
     snap = io.read_snapshot(io.list_snapshots(out)[-1])

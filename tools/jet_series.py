@@ -8,14 +8,11 @@ t_end, the steady-phase flux-weighted state at the opening (channel, entrance, e
 the reservoir and axis Bernoulli ratios, energy drift and cost; rows already in the output file are kept (the study resumes).
 """
 import argparse
-import os
 import sys
 import time
 
 from taichi_srsph import runner
-
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _rows import load_rows, save_rows  # noqa: E402
+from taichi_srsph.study import Rows
 
 
 def main():
@@ -26,7 +23,7 @@ def main():
     ap.add_argument("--precision", default="f64")
     ap.add_argument("--out", default="docs/results/jet_series.json")
     args = ap.parse_args()
-    rows = load_rows(args.out)
+    rows = Rows.load(args.out)
     for scene in args.scenes.split(","):
         for n in map(int, args.particles.split(",")):
             key = f"{scene} particles={n} t_end={args.t_end} {args.precision}"
@@ -38,14 +35,13 @@ def main():
             t0 = time.time()
             s = runner.run_scene(scene, over, quiet=True).summary
             d = s["diagnostics"]
-            rows[key] = {"key": key, "scene": scene, "particles": n, "status": s["status"], "steps": s["steps"],
-                         "wall_seconds": s["wall_seconds"], "particle_steps_per_second": s["particle_steps_per_second"],
-                         "energy_drift": s["energy_drift"], "final": d.get("final"), "exact": d.get("exact"),
-                         **{k: d.get(k) for k in ("steady_opening", "steady_entrance", "steady_exit", "steady_sonic",
-                                                  "steady_stagnation_bernoulli", "axis_steady", "axis_profile",
-                                                  "series")}}
+            rows.put({"key": key, "scene": scene, "particles": n, "status": s["status"], "steps": s["steps"],
+                      "wall_seconds": s["wall_seconds"], "particle_steps_per_second": s["particle_steps_per_second"],
+                      "energy_drift": s["energy_drift"], "final": d.get("final"), "exact": d.get("exact"),
+                      **{k: d.get(k) for k in ("steady_opening", "steady_entrance", "steady_exit", "steady_sonic",
+                                               "steady_stagnation_bernoulli", "axis_steady", "axis_profile",
+                                               "series")}})
             print(f"{key}: {s['status']} in {time.time() - t0:.0f} s", file=sys.stderr, flush=True)
-            save_rows(args.out, rows)
 
 
 if __name__ == "__main__":

@@ -13,45 +13,31 @@ growth from the first sample after the first step to the end, and the peak RSS p
 import argparse
 import json
 import os
-import subprocess
-import sys
 import time
 
-CHILD = r"""
-import json, math, sys, time
-import numpy as np
-from taichi_srsph import backend, runner
-from taichi_srsph.simulation import Simulation
-from taichi_srsph.state import FLUID
+from taichi_srsph.study import child_args, emit, proc_status, run_function_child
 
-def mem():
-    out = {}
-    with open("/proc/self/status") as fh:
-        for line in fh:
-            if line.startswith(("VmRSS", "VmHWM")):
-                k, v = line.split(":")
-                out[k] = int(v.split()[0]) * 1024
-    return out
 
-n, t_end, samples = int(sys.argv[1]), float(sys.argv[2]), int(sys.argv[3])
-base = mem()
-plan = runner.prepare("jet2d", {"particles": n, "t_end": t_end})
-sim = runner.build(plan)
-rows, t0 = [], time.perf_counter()
-targets = [t_end * (k + 1) / samples for k in range(samples)]
-for target in targets:
-    while sim.time < target * (1 - 1e-12):
-        sim.step(dt_max=target - sim.time)
-    x = sim.state.x.to_numpy()[: sim.state.n_real]
-    g = sim.grid
-    rows.append({"time": sim.time, "steps": sim.step_count, "wall": time.perf_counter() - t0, **mem(),
-                 "extent": (x.max(axis=0) - x.min(axis=0)).tolist(), "cell_size": g.cell_size,
-                 "cells": int(math.prod(g.shape)), "max_cells": g.max_cells, "pairs": int(sim.hydro.n_pairs),
-                 "ghosts": int(sim.state.n_total - sim.state.n_real)})
-    print(json.dumps(rows[-1]), file=sys.stderr, flush=True)
-fluid = int((np.asarray(setup.kind) == FLUID).sum())
-print(json.dumps({"particles": fluid, "capacity": sim.state.capacity, "baseline": base, "samples": rows}))
-"""
+def child(n, t_end, samples):
+    """One run of ``n`` particles to ``t_end``, sampled ``samples`` times (module docstring)."""
+    import math
+
+    from taichi_srsph import runner
+
+    base = proc_status()
+    plan = runner.prepare("jet2d", {"particles": n, "t_end": t_end})
+    sim = runner.build(plan)
+    rows, t0 = [], time.perf_counter()
+    for target in [t_end * (k + 1) / samples for k in range(samples)]:
+        while sim.time < target * (1 - 1e-12):
+            sim.step(dt_max=target - sim.time)
+        x = sim.state.x.to_numpy()[: sim.state.n_real]
+        g = sim.grid
+        rows.append({"time": sim.time, "steps": sim.step_count, "wall": time.perf_counter() - t0, **proc_status(),
+                     "extent": (x.max(axis=0) - x.min(axis=0)).tolist(), "cell_size": g.cell_size,
+                     "cells": int(math.prod(g.shape)), "max_cells": g.max_cells, "pairs": int(sim.hydro.n_pairs),
+                     "ghosts": int(sim.state.n_total - sim.state.n_real)})
+    return {"particles": sim.n_fluid, "capacity": sim.state.capacity, "baseline": base, "samples": rows}
 
 
 def main():
@@ -60,17 +46,17 @@ def main():
     ap.add_argument("--t-end", type=float, default=3.0)
     ap.add_argument("--samples", type=int, default=30)
     ap.add_argument("--out", default="docs/results/long_run.json")
+    ap.add_argument("--child", default=None, help=argparse.SUPPRESS)
     args = ap.parse_args()
-    env = {**os.environ, "TI_SKIP_VERSION_CHECK": "ON"}
+    if args.child:
+        emit(child(*child_args(args.child)))
+        return
     runs = []
     for n in [int(v) for v in args.particles.split(",")]:
         t0 = time.perf_counter()
-        p = subprocess.run([sys.executable, "-c", CHILD, str(n), str(args.t_end), str(args.samples)],
-                           capture_output=True, text=True, env=env)
-        if p.returncode != 0:
-            print(p.stderr[-3000:], file=sys.stderr)
-            raise SystemExit(f"run with {n} particles failed")
-        r = json.loads(p.stdout.strip().splitlines()[-1])
+        r = run_function_child(__file__, [n, args.t_end, args.samples], None, particles=n)
+        if "error" in r:
+            raise SystemExit(f"run with {n} particles failed: {r['error']}")
         s = r["samples"]
         first, last = s[0], s[-1]
         r["rss_growth_bytes"] = last["VmRSS"] - first["VmRSS"]

@@ -24,25 +24,11 @@ import argparse
 import json
 import os
 import platform
-import sys
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _child import emit, run_child  # noqa: E402
+from taichi_srsph.study import child_args, emit, proc_status, run_function_child
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(HERE)
-
-
-def proc_status() -> dict:
-    """VmHWM and VmRSS of this process in bytes."""
-    out = {}
-    with open("/proc/self/status") as fh:
-        for line in fh:
-            key, _, val = line.partition(":")
-            if key in ("VmHWM", "VmRSS"):
-                out[key] = int(val.split()[0]) * 1024
-    return out
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def field_bytes(owner) -> list[dict]:
@@ -90,9 +76,7 @@ def field_bytes(owner) -> list[dict]:
 
 
 def child(scene, n, precision):
-    sys.path.insert(0, ROOT)
-    sys.path.insert(0, HERE)
-    import bench
+    import bench  # tools/bench.py: this script's directory is first on sys.path
     import taichi as ti
 
     from taichi_srsph import backend, runner
@@ -146,12 +130,12 @@ def main():
     ap.add_argument("--child", default=None, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.child:
-        emit(child(*json.loads(args.child)))
+        emit(child(*child_args(args.child)))
         return
     rows = []
     for prec in args.precisions.split(","):
         for n in [int(float(s)) for s in args.sizes.split(",")]:
-            row = run_child(__file__, [args.scene, n, prec], args.timeout, requested=n, precision=prec)
+            row = run_function_child(__file__, [args.scene, n, prec], args.timeout, requested=n, precision=prec)
             rows.append(row)
             if "error" in row:
                 print(f"{prec} {n}: ERROR {row['error']}", flush=True)

@@ -29,9 +29,7 @@ import time
 from taichi_srsph import diagnostics, runner
 from taichi_srsph.config import parse_set_args
 from taichi_srsph.riemann import literature
-
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _rows import load_rows, save_rows  # noqa: E402
+from taichi_srsph.study import Rows
 
 #: n_left per case: the counts where a run takes minutes at most on two cores (mm03_p2: its shell,
 #: compressed 37× in the lab frame, sets Δt: 57 000 steps at 800)
@@ -87,7 +85,7 @@ def _cell(e, q, suffix, absolute, fmt):
     return _pct(e.get(q + suffix))
 
 
-def table(rows: dict) -> str:
+def table(rows: Rows) -> str:
     lines = ["| case | n_left | particles | steps | side | p*, v*, n* median err % | scatter n / P / vˣ % | "
              "L1 n / P / vˣ |", "|---|---|---|---|---|---|---|---|"]
     for r in sorted(rows.values(), key=lambda r: (r["case"], r["n_left"])):
@@ -120,7 +118,8 @@ def main(argv=None):
     if unknown:
         sys.exit(f"unknown case(s) {', '.join(unknown)}; known: {', '.join(literature.BY_NAME)}")
     path = args.out
-    rows = {k: v for k, v in load_rows(path).items() if k != "rule"}
+    rows = Rows.load(path, indent=1)
+    rows.pop("rule")  # written anew below, after the case rows
     if not args.table:
         for name in names:
             case = literature.BY_NAME[name]
@@ -129,10 +128,8 @@ def main(argv=None):
                 k = key(name, n_left, numerics)
                 if k in rows:
                     continue
-                rows[k] = run_row(case, n_left, numerics)
-                r = rows[k]
+                r = rows.put(run_row(case, n_left, numerics))
                 print(f"{k}: {r['status']} {r['steps']} steps {r['wall_seconds']:.0f} s", flush=True)
-                save_rows(path, rows, indent=1)
     print(table(rows))
     breaches = {}
     for name in sorted({r["case"] for r in rows.values()}):
@@ -144,9 +141,8 @@ def main(argv=None):
     print("\nrule (L1 and plateau scatter must not grow with resolution):")
     for label, b in breaches.items():
         print(f"  {label}: " + ("holds" if not b else "BROKEN: " + "; ".join(b)))
-    rows["rule"] = {"key": "rule", "breaches": breaches, "scatter_floor": diagnostics.RULE_SCATTER_FLOOR,
-                    "scatter_growth": diagnostics.RULE_SCATTER_GROWTH}
-    save_rows(path, rows, indent=1)
+    rows.put({"key": "rule", "breaches": breaches, "scatter_floor": diagnostics.RULE_SCATTER_FLOOR,
+              "scatter_growth": diagnostics.RULE_SCATTER_GROWTH})
 
 
 if __name__ == "__main__":

@@ -16,21 +16,15 @@ import argparse
 import json
 import os
 import platform
-import sys
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _child import emit, run_child  # noqa: E402
+from taichi_srsph.study import child_args, emit, proc_status, run_function_child
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(HERE)
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def child(scene, n, precision, steps, repeat, warmup):
-    sys.path.insert(0, ROOT)
-    sys.path.insert(0, HERE)
-    import bench
-    from memory import proc_status
+    import bench  # tools/bench.py: this script's directory is first on sys.path
 
     t0 = time.perf_counter()
     row = bench.bench_case(f"{scene}:{n}", precision, "cpu", steps, repeat, warmup=warmup)
@@ -67,7 +61,7 @@ def main():
     ap.add_argument("--child", default=None, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.child:
-        emit(child(*json.loads(args.child)))
+        emit(child(*child_args(args.child)))
         return
     sizes = [int(float(s)) for s in args.sizes.split(",")]
     plan = [tuple(int(v) for v in p.split("x")) for p in args.plan.split(",")]
@@ -77,7 +71,8 @@ def main():
             steps, repeat = plan[min(k, len(plan) - 1)]
             warmup = 1 if n >= 10 ** 6 else 2
             t0 = time.perf_counter()
-            row = run_child(__file__, [args.scene, n, prec, steps, repeat, warmup], args.timeout, requested=n, precision=prec)
+            row = run_function_child(__file__, [args.scene, n, prec, steps, repeat, warmup], args.timeout,
+                                     requested=n, precision=prec)
             row["process_seconds"] = time.perf_counter() - t0
             rows.append(row)
             if "error" in row:

@@ -25,11 +25,9 @@ import time
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from validate1d import key  # noqa: E402  (same row keys as the validation study)
-
-from taichi_srsph import backend, riemann, runner  # noqa: E402
-from taichi_srsph.riemann.exact import solve_batch  # noqa: E402
+from taichi_srsph import backend, riemann, runner
+from taichi_srsph.riemann.exact import solve_batch
+from taichi_srsph.study import Rows, row_key  # same row keys as tools/validate1d.py
 
 SOLVERS = ("exact", "exact_novt", "hllc", "hlle")
 REPEATS = 5  # pair timing: best of REPEATS, solvers interleaved
@@ -131,15 +129,13 @@ def main():
     if os.path.exists(args.out):
         with open(args.out) as fh:
             data = json.load(fh)
-    rows = {r["key"]: r for r in data["runs"]}
 
-    def save():
-        data["runs"] = list(rows.values())
+    def document(runs):  # the SPH rows under "runs", beside the pair timings
+        data["runs"] = runs
         data["cpu_threads"] = os.cpu_count()
-        os.makedirs(os.path.dirname(args.out) or ".", exist_ok=True)
-        with open(args.out + ".tmp", "w") as fh:
-            json.dump(data, fh, indent=1)
-        os.replace(args.out + ".tmp", args.out)
+        return data
+
+    rows = Rows.load(args.out, field="runs", document=document, indent=1)
 
     if not args.no_runs:
         extra = dict(x.split("=", 1) for x in args.sets)
@@ -148,19 +144,18 @@ def main():
                 continue
             over = {**over, **extra}
             for solver in solvers:
-                k = key(scene, {**over, "riemann": solver})
+                k = row_key(scene, {**over, "riemann": solver})
                 if k in rows:
                     continue
                 t0 = time.time()
                 row = run_row(scene, over, solver)
-                rows[k] = {"key": k, **row, "source": args.source}
+                rows.put({"key": k, **row, "source": args.source})
                 print(f"{k}: {row['status']} in {time.time() - t0:.0f} s", file=sys.stderr, flush=True)
-                save()
     if not args.no_pairs:
         size = int(args.pairs)
         data["pairs"] = {"size": size, "source": args.source,
                          **{prec: time_pairs(size, prec) for prec in ("f64", "f32")}}
-        save()
+        rows.save()
 
 
 if __name__ == "__main__":

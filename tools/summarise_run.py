@@ -3,6 +3,7 @@ diagnostics (used by tools/gpu_check.sh to log each stage).
 
     python tools/summarise_run.py runs/jet2d/summary.json
 """
+import argparse
 import json
 import sys
 
@@ -27,9 +28,18 @@ def summarise(s: dict) -> str:
     return "\n".join(lines)
 
 
-if __name__ == "__main__":
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("summary", help="a run's summary.json")
+    args = ap.parse_args(argv)
     try:
-        print(summarise(json.load(open(sys.argv[1]))))
+        with open(args.summary) as fh:
+            print(summarise(json.load(fh)))
     except (OSError, ValueError, KeyError) as err:
         print(f"no summary: {err}")
-        sys.exit(1)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

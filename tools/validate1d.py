@@ -1,22 +1,20 @@
 """Run the 1D acceptance cases of KIS25 at the paper's resolutions and save one JSON row each.
 
     python tools/validate1d.py [--only sod,blast,...] [--match TEXT] [--skip TEXT]
-                               [--out results/validate1d.json] [--quick] [--series] [--table]
+                               [--out docs/results/validate1d.json] [--quick] [--series] [--table]
 
 Each row: scene, overrides, status, steps, wall time, particle-steps/s, energy drift, L1 errors,
 plateau medians against the exact star state, and the scene's own diagnostics (shell peak, max γ,
-vacuum-front predictions).  ``--quick`` divides particle counts by 4 (a smoke run).  Rows already
-in the output file are kept and skipped, so an interrupted study resumes.
+vacuum-front predictions).  ``--quick`` divides particle counts by 4 (a smoke run, written to
+``runs/validate1d_quick.json`` unless ``--out`` is given).  Rows already in the output file are
+kept and skipped, so an interrupted study resumes.
 """
 import argparse
-import os
 import sys
 import time
 
 from taichi_srsph import runner
-
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _rows import load_rows, save_rows  # noqa: E402
+from taichi_srsph.study import Rows, row_key
 
 V_LS = [0.9, 0.99, 0.999, 0.9999, 0.99999, 0.999999, 0.999999999]
 VTS = [0.0, 0.9, 0.99]
@@ -45,10 +43,6 @@ def series_cases():
         yield "tangential", {"vt_l": 0.9, "vt_r": 0.9, "n_left": n}
 
 
-def key(scene, over):
-    return scene + " " + " ".join(f"{k}={v}" for k, v in sorted(over.items()))
-
-
 def _pct(entry, q):
     v = (entry or {}).get(q + "_relerr")
     return "–" if v is None else f"{100 * v:.3g} %"
@@ -58,7 +52,7 @@ def _pair(d, q, source="plateaus"):
     return " / ".join(_pct(d.get(source, {}).get(side), q) for side in ("left", "right"))
 
 
-def print_tables(rows: dict):
+def print_tables(rows: Rows):
     """The README's validation tables from the saved rows (plateau or shocked-gas medians)."""
     if any(r["scene"] != "tangential" for r in rows.values()):
         print("| case | p* (L / R) | v* (L / R) | n* (L / R) | L1(n) | L1(p) | steps | wall |")
@@ -98,7 +92,8 @@ def print_tables(rows: dict):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--only", default="")
-    ap.add_argument("--out", default="results/validate1d.json")
+    ap.add_argument("--out", default=None,
+                    help="result file (default docs/results/validate1d.json; with --quick runs/validate1d_quick.json)")
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--set", dest="sets", action="append", default=[], help="extra override for all")
     ap.add_argument("--match", default="", help="only cases whose key contains this text")
@@ -107,11 +102,12 @@ def main():
                     help="run the left-refined test-5 resolution series instead of the acceptance cases")
     ap.add_argument("--table", action="store_true", help="print the rows of --out as Markdown tables and exit")
     args = ap.parse_args()
+    args.out = args.out or ("runs/validate1d_quick.json" if args.quick else "docs/results/validate1d.json")
     if args.table:
-        print_tables(load_rows(args.out))
+        print_tables(Rows.load(args.out))
         return
     only = set(filter(None, args.only.split(",")))
-    rows = load_rows(args.out)
+    rows = Rows.load(args.out, indent=1)
     extra = dict(s.split("=", 1) for s in args.sets)
     for scene, over in (series_cases() if args.series else cases()):
         if only and scene not in only:
@@ -125,20 +121,18 @@ def main():
             for k in ("n_left", "n_right"):
                 if k not in over and k in sc.params:
                     over[k] = max(50, sc.params[k].default // 4)
-        k = key(scene, over)
+        k = row_key(scene, over)
         if k in rows or args.match not in k or (args.skip and args.skip in k):
             continue
         t0 = time.time()
         res = runner.run_scene(scene, over, quiet=True)
         s = res.summary
-        row = {"key": k, "scene": scene, "overrides": over, "status": s["status"], "message": s["message"],
-               "steps": s["steps"], "wall_seconds": s["wall_seconds"],
-               "particle_steps_per_second": s["particle_steps_per_second"],
-               "energy_drift": s["energy_drift_with_boundaries"], "particles": s["particles"],
-               "diagnostics": s["diagnostics"]}
-        rows[k] = row
+        rows.put({"key": k, "scene": scene, "overrides": over, "status": s["status"], "message": s["message"],
+                  "steps": s["steps"], "wall_seconds": s["wall_seconds"],
+                  "particle_steps_per_second": s["particle_steps_per_second"],
+                  "energy_drift": s["energy_drift_with_boundaries"], "particles": s["particles"],
+                  "diagnostics": s["diagnostics"]})
         print(f"{k}: {s['status']} in {time.time() - t0:.0f} s", file=sys.stderr, flush=True)
-        save_rows(args.out, rows, indent=1)
 
 
 if __name__ == "__main__":

@@ -1,8 +1,9 @@
 """How fast the khi2d vortex sheet thickens: the unseeded sheet (``amplitude=0``), one run per
 resolution, the tanh half-thickness of the layer at a few times.
 
-    python tools/khi_layer.py [--particles 2000,5000,20000] [--times 0.1,0.25,0.5]
-                              [--set dissipation=balsara] [--out docs/results/khi_layer.json]
+    python tools/khi_sheet_thickening.py [--particles 2000,5000,20000] [--times 0.1,0.25,0.5]
+                                         [--set dissipation=balsara]
+                                         [--out docs/results/khi_sheet_thickening.json]
 
 The profile ⟨vˣ⟩(y) is binned over |y| < 0.3 (bins of 0.0025); its momentum thickness
 θ = ¼∫(1 − (vˣ/U)²) dy equals a/2 for vˣ = U tanh(y/a), so a = 2θ is reported with k a
@@ -11,16 +12,13 @@ file are kept (the study resumes).
 """
 import argparse
 import math
-import os
 import sys
 
 import numpy as np
 
 from taichi_srsph import runner
 from taichi_srsph.config import parse_set_args
-
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _rows import load_rows, save_rows  # noqa: E402
+from taichi_srsph.study import Rows, row_key
 
 
 def half_thickness(y, vx, U, y_max=0.3, bins=240):
@@ -39,14 +37,14 @@ def main():
     ap.add_argument("--particles", default="2000,5000,20000")
     ap.add_argument("--times", default="0.1,0.25,0.5")
     ap.add_argument("--set", dest="sets", action="append", default=[], help="numerics/scene override")
-    ap.add_argument("--out", default="docs/results/khi_layer.json")
+    ap.add_argument("--out", default="docs/results/khi_sheet_thickening.json")
     args = ap.parse_args()
-    rows = load_rows(args.out)
+    rows = Rows.load(args.out, indent=1)
     extra = parse_set_args(args.sets)
     times = [float(t) for t in args.times.split(",")]
     for n in (int(v) for v in args.particles.split(",")):
         over = {"particles": n, "amplitude": 0.0, **extra}
-        key = "khi2d " + " ".join(f"{k}={v}" for k, v in sorted(over.items()))
+        key = row_key("khi2d", over)
         if key in rows:
             continue
         plan = runner.prepare("khi2d", over)
@@ -62,9 +60,8 @@ def main():
             h = half_thickness(a["x"][:, 1], a["vel"][:, 0], U)
             samples.append({"t": sim.time, "half_thickness": float(h), "ka": float(k * h)})
             print(key, samples[-1], file=sys.stderr, flush=True)
-        rows[key] = {"key": key, "overrides": over, "particles": int(sim.state.n_real),
-                     "dissipation": plan.numerics.dissipation, "samples": samples}
-        save_rows(args.out, rows, indent=1)
+        rows.put({"key": key, "overrides": over, "particles": int(sim.state.n_real),
+                  "dissipation": plan.numerics.dissipation, "samples": samples})
 
 
 if __name__ == "__main__":
