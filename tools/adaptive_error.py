@@ -26,7 +26,7 @@ import sys
 import numpy as np
 
 from taichi_srsph import backend, riemann
-from taichi_srsph.riemann import adaptive, batch, exact
+from taichi_srsph.riemann import adaptive, batch
 
 GAMMAS = (4.0 / 3.0, 1.4, 5.0 / 3.0, 2.0)
 EDGES = 10.0 ** np.arange(-4.0, 0.01, 0.5)

@@ -9,7 +9,7 @@ to ``--jet-t-end``) are run with the exact solver wrapped in a recorder that sto
 inputs of every solver call of the step's pair pass (after MUSCL reconstruction and the Hancock
 predictor: exactly what the solver sees); the last step's pairs are kept, saved under
 ``--cache`` and reused when present.  Plus three uniform random samples (tools/solvers.py
-``pair_samples``: large jumps without and with v^t, 1 % neighbour-like jumps with v^t).
+``riemann.batch.pair_samples``: large jumps without and with v^t, 1 % neighbour-like jumps with v^t).
 
 Timing.  ``solve_batch`` (all CPU threads) per sample and solver after a compile call, solvers
 interleaved round robin, ``--repeats`` times; the medians of the process CPU time (summed over the
@@ -32,12 +32,10 @@ import time
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from solvers import pair_samples  # noqa: E402
-
-from taichi_srsph import backend, riemann, runner  # noqa: E402
-from taichi_srsph.config import parse_set_args  # noqa: E402
-from taichi_srsph.riemann import adaptive, batch, exact  # noqa: E402
+from taichi_srsph import backend, riemann, runner
+from taichi_srsph.config import parse_set_args
+from taichi_srsph.riemann import adaptive, batch, exact
+from taichi_srsph.riemann.batch import pair_samples
 
 THRESHOLDS = (0.003, 0.01, 0.03, 0.1)
 TOLERANCES = (1e-8, 1e-6, 1e-4)

@@ -25,11 +25,9 @@ import time
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from validate1d import key  # noqa: E402  (same row keys as the validation study)
-
-from taichi_srsph import backend, riemann, runner  # noqa: E402
-from taichi_srsph.riemann.batch import solve_batch  # noqa: E402
+from taichi_srsph import backend, riemann, runner
+from taichi_srsph.riemann.batch import pair_samples, solve_batch
+from taichi_srsph.study import Rows, row_key  # same row keys as tools/validate1d.py
 
 SOLVERS = ("exact", "exact_novt", "hllc", "hlle")
 REPEATS = 5  # pair timing: best of REPEATS, solvers interleaved
@@ -64,25 +62,6 @@ def run_row(scene, over, solver):
                        for side, e in d["plateaus"].items()}
     row["exact_star"] = d["exact_star"]
     return row
-
-
-def pair_samples(rng, size):
-    """Three samples of (n_l, p_l, vn_l, vt_l, n_r, p_r, vn_r, vt_r) (module docstring)."""
-
-    def states(with_vt):
-        n = 10.0 ** rng.uniform(-2, 2, size)
-        p = 10.0 ** rng.uniform(-3, 3, size)
-        vn = rng.uniform(-0.95, 0.95, size)
-        vt = rng.uniform(0.0, 0.99, size) * np.sqrt(1.0 - vn**2) if with_vt else np.zeros(size)
-        return n, p, vn, vt
-
-    out = {"random_vt0": states(False) + states(False), "random_vt": states(True) + states(True)}
-    n, p, vn, vt = states(True)
-    jump = lambda: 1.0 + 0.01 * rng.uniform(-1.0, 1.0, size)  # noqa: E731
-    vn_r = vn + 0.01 * rng.uniform(-1, 1, size) * (1 - vn**2)
-    vt_r = np.minimum(vt * jump(), 0.99 * np.sqrt(1.0 - vn_r**2))
-    out["neighbour_1pct"] = (n, p, vn, vt, n * jump(), p * jump(), vn_r, vt_r)
-    return out
 
 
 def time_pairs(size, precision):
@@ -131,15 +110,13 @@ def main():
     if os.path.exists(args.out):
         with open(args.out) as fh:
             data = json.load(fh)
-    rows = {r["key"]: r for r in data["runs"]}
 
-    def save():
-        data["runs"] = list(rows.values())
+    def document(runs):  # the SPH rows under "runs", beside the pair timings
+        data["runs"] = runs
         data["cpu_threads"] = os.cpu_count()
-        os.makedirs(os.path.dirname(args.out) or ".", exist_ok=True)
-        with open(args.out + ".tmp", "w") as fh:
-            json.dump(data, fh, indent=1)
-        os.replace(args.out + ".tmp", args.out)
+        return data
+
+    rows = Rows.load(args.out, field="runs", document=document, indent=1)
 
     if not args.no_runs:
         extra = dict(x.split("=", 1) for x in args.sets)
@@ -148,19 +125,18 @@ def main():
                 continue
             over = {**over, **extra}
             for solver in solvers:
-                k = key(scene, {**over, "riemann": solver})
+                k = row_key(scene, {**over, "riemann": solver})
                 if k in rows:
                     continue
                 t0 = time.time()
                 row = run_row(scene, over, solver)
-                rows[k] = {"key": k, **row, "source": args.source}
+                rows.put({"key": k, **row, "source": args.source})
                 print(f"{k}: {row['status']} in {time.time() - t0:.0f} s", file=sys.stderr, flush=True)
-                save()
     if not args.no_pairs:
         size = int(args.pairs)
         data["pairs"] = {"size": size, "source": args.source,
                          **{prec: time_pairs(size, prec) for prec in ("f64", "f32")}}
-        save()
+        rows.save()
 
 
 if __name__ == "__main__":

@@ -6,7 +6,6 @@ import os
 import select
 import shutil
 import subprocess
-import sys
 import types
 from pathlib import Path
 
@@ -18,7 +17,7 @@ from taichi_srsph import viewer
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def view(cli, *args, cwd, display=None, timeout=240):
+def run_view(cli, *args, cwd, display=None, timeout=240):
     """The command line without any display of this machine (only ``display`` when given)."""
     return cli(*args, cwd=cwd, timeout=timeout, env={"DISPLAY": display} if display else None,
                unset=("WAYLAND_DISPLAY",) + (() if display else ("DISPLAY",)))
@@ -67,7 +66,7 @@ def _png(path):
 
 def test_jet2d_scripted_frames_and_screenshot(cli, display, tmp_path):
     shot = tmp_path / "shots" / "jet.png"
-    r = view(cli, "view", "jet2d", "--set", "particles=2000", "--frames", 3, "--screenshot", shot,
+    r = run_view(cli, "view", "jet2d", "--set", "particles=2000", "--frames", 3, "--screenshot", shot,
             cwd=tmp_path, display=display)
     assert r.returncode == 0, r.stderr
     assert f"screenshot: {shot}" in r.stdout
@@ -88,7 +87,7 @@ def test_jet2d_scripted_frames_and_screenshot(cli, display, tmp_path):
 
 def test_sod_scripted_profile_screenshot(cli, display, tmp_path):
     shot = tmp_path / "sod.png"
-    r = view(cli, "view", "sod", "--set", "n_left=400", "--set", "n_right=50", "--frames", 2, "--screenshot",
+    r = run_view(cli, "view", "sod", "--set", "n_left=400", "--set", "n_right=50", "--frames", 2, "--screenshot",
             shot, cwd=tmp_path, display=display)
     assert r.returncode == 0, r.stderr
     img = _png(shot)
@@ -102,7 +101,7 @@ def test_sod_scripted_profile_screenshot(cli, display, tmp_path):
 
 
 def test_no_display_is_one_line_naming_the_scene_command(cli, tmp_path):
-    r = view(cli, "view", "sod", cwd=tmp_path)
+    r = run_view(cli, "view", "sod", cwd=tmp_path)
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1, r.stderr
@@ -113,7 +112,7 @@ def test_no_display_is_one_line_naming_the_scene_command(cli, tmp_path):
 def test_window_that_cannot_open_is_refused_the_same_way(cli, tmp_path):
     free = next(n for n in range(170, 400) if not Path(f"/tmp/.X11-unix/X{n}").exists()
                 and not Path(f"/tmp/.X{n}-lock").exists())
-    r = view(cli, "view", "sod", cwd=tmp_path, display=f":{free}")
+    r = run_view(cli, "view", "sod", cwd=tmp_path, display=f":{free}")
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1, r.stderr  # Taichi's own X11 error line is suppressed
@@ -128,7 +127,7 @@ def test_window_that_cannot_open_is_refused_the_same_way(cli, tmp_path):
     (["sod", "--screenshot", "x.png"], "--frames"),
 ])
 def test_bad_input_is_refused_before_looking_for_a_display(cli, tmp_path, args, word):
-    r = view(cli, "view", *args, cwd=tmp_path)
+    r = run_view(cli, "view", *args, cwd=tmp_path)
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1, r.stderr
