@@ -1,7 +1,8 @@
 """SPH runs with riemann=adaptive against riemann=exact: errors and the wall time of the pair pass.
 
     python tools/adaptive_sph.py [--only sod,tangential,sod2d] [--thresholds 0.01,0.03,0.1]
-                                 [--noise 1e-7,1e-6] [--rows NAME,...] [--out docs/results/adaptive_sph.json]
+                                 [--noise 1e-7,1e-6] [--rows NAME,...] [--set key=value ...]
+                                 [--out docs/results/adaptive_sph.json]
 
 Cases: ``sod`` at n_left = 800, ``tangential`` (v^t_L = v^t_R = 0.9) at 400 | 400, ``sod2d`` at
 3000 particles, each with ``riemann=exact`` and ``riemann=adaptive`` at every threshold.  Per run:
@@ -22,6 +23,7 @@ import sys
 import time
 
 from taichi_srsph import runner
+from taichi_srsph.config import parse_set_args
 from taichi_srsph.simulation import Simulation
 
 VARIANTS = ((1e-8, "two_rarefaction"), (None, "linear"))  # exact-solver options, rows exact_tol1e-08_...
@@ -99,8 +101,10 @@ def main():
     ap.add_argument("--thresholds", default="0.01,0.03,0.1")
     ap.add_argument("--noise", default="1e-7,1e-6", help="relative p* perturbations of the exact solver")
     ap.add_argument("--rows", default="", help="run only these rows (e.g. exact,adaptive_0.03); keep the others")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="numerics for every run")
     ap.add_argument("--out", default="docs/results/adaptive_sph.json")
     args = ap.parse_args()
+    common = parse_set_args(args.set)
     only = set(filter(None, args.only.split(",")))
     wanted = set(filter(None, args.rows.split(",")))
     data = {"commands": [], "runs": {}}
@@ -121,7 +125,7 @@ def main():
             if wanted and name not in wanted:
                 continue
             t0 = time.time()
-            rows[name] = run(scene, {**over, **extra})
+            rows[name] = run(scene, {**over, **common, **extra})
             r = rows[name]
             print(f"{scene} {name}: {r['status']} {r['steps']} steps in {time.time() - t0:.0f} s; L1 {r['l1']}; "
                   f"plateaus {r['plateaus']}; forces {r['forces_cpu_median_ms']:.2f} ms CPU/step "
