@@ -32,7 +32,7 @@ by the conditioning of the map, not by the solver: e² − S², which carries th
 fraction ~1/γ² of e², and e carries the rest mass, so a one-ulp change of e moves H by ~γ²·ulp·H and
 P/n by ~γ²·ulp·H/Γ.  Hence in f64 the relative error of γ, n and P stays below 1e-10 only for γ up
 to a few hundred (and P/n ≳ 1e-6·γ²); beyond, f64 itself cannot separate thermal from kinetic energy
-and h may land on the floor (cold ultra-relativistic states return H ≈ 1).  tests/test_con2prim.py
+and h may land on the floor (cold ultra-relativistic states return H ≈ 1).  tests/unit/test_con2prim.py
 measures this boundary; in f32 the 1e-5 range is much smaller (see there).
 
 Floors and guarantees: h ≥ H_FLOOR (1e-14 in f64, 1e-7 in f32, i.e. ~45 and ~1 ulp of the rest

@@ -22,7 +22,7 @@ double (so they need 64-bit integers on the device):
 * ``root(x, d)``: x^{1/d} for the dimension d: x, √x or the cube root (of the mantissa scaled
   into [1, 8): exp(log(b)/3) refined by one Newton step, times the exact power of 2).
 
-Accuracy of the f64 versions (``tests/test_fmath.py``, 10⁶ points against NumPy): within a few
+Accuracy of the f64 versions (``tests/unit/test_fmath.py``, 10⁶ points against NumPy): within a few
 ulp over exp ∈ [−745, 709.78], log over the whole positive double range, tanh over ±25, root
 over normal doubles (the ranges the kernels use are far narrower: ln p within ±600, rapidities within
 ±40, γ up to 10⁶).  ``FORCE_OWN = True`` before the first kernel compiles selects them on every

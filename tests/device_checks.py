@@ -1,6 +1,6 @@
-"""Work for tests/test_gpu.py, run in child processes:
+"""Work for tests/device/test_gpu.py, run in child processes:
 ``python tests/device_checks.py ARCH PRECISION OUT_DIR [CHECK,...]`` (all checks by default), with the
-repository first on ``PYTHONPATH`` (tests/test_gpu.py starts it so).
+repository first on ``PYTHONPATH`` (tests/device/test_gpu.py starts it so).
 
 The parent runs it once on the GPU arch and once on cpu, at the same time, in the same precision;
 each initialises Taichi once (the kernels compile once per process) and writes its results under

@@ -3,7 +3,7 @@
 #
 #   OUT=DIR [ARCH=cuda] [SCALE=full|small] [STAGES="tests bench hot khi"] tools/gpu_check.sh
 #
-#   tests  the GPU-marked tests (tests/test_gpu.py, test_backend.py) on every GPU arch present
+#   tests  the GPU-marked tests (tests/device/test_gpu.py, tests/unit/test_backend.py) on every GPU arch present
 #   bench  ms/step and particle-steps/s of jet2d at 1e5 and 1e6 particles, f32 and f64
 #          (tools/bench.py), and the agreement with cpu after 5 steps at 1e5 (compare)
 #   hot    jet2d_hot at 6e5 particles to t = 1: wall time and diagnostics
@@ -36,7 +36,7 @@ $PY -c "from taichi_srsph import backend; print(backend.device('$ARCH'))" >> "$O
 
 if [[ " $STAGES " == *" tests "* ]]; then
   stage "gpu tests"
-  timeout 300 $PY -m pytest -q -m gpu tests/test_gpu.py tests/test_backend.py --junitxml "$OUT/gpu_tests.xml" \
+  timeout 300 $PY -m pytest -q -m gpu tests/device/test_gpu.py tests/unit/test_backend.py --junitxml "$OUT/gpu_tests.xml" \
     2>&1 | tail -40 > "$OUT/gpu_tests.log"
   tail -3 "$OUT/gpu_tests.log" | tee -a "$OUT/stages.log"
 fi

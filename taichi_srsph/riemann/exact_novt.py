@@ -13,7 +13,7 @@ largest float below 1 (``exact`` can return |v*| = 1.0 in f32 for |v^n| rounded 
 What is neglected: v^t enters the real problem through the Lorentz factor and through
 A = H γ v^t, conserved across every wave; with large v^t on the rarefaction side the exact star
 pressure is several times lower (Pons+00 table: p* = 0.19 for v^t_L = 0.9 against 18.6 without).
-Use it where |v^t| ≪ 1 (tests/test_riemann_approx.py measures the error per published row).
+Use it where |v^t| ≪ 1 (tests/unit/test_riemann_approx.py measures the error per published row).
 """
 import taichi as ti
 

@@ -30,7 +30,7 @@ Physics (c = 1, ideal gas, H = 1 + X p/n, X = Γ/(Γ−1), c_s² = Γ p/(n H))
   (MB05) p* = (A λ* − B)/(1 − λ λ*) on either side, A = λE − m, B = m(λ − v^n) − p.
 
 How it is evaluated (no step cancels catastrophically; [VER] derivations, checked against the
-textbook lab-frame formulas above in tests/test_riemann_approx.py)
+textbook lab-frame formulas above in tests/unit/test_riemann_approx.py)
 -------------------------------------------------------------------------------------------
 The HLLC conditions (Rankine–Hugoniot for (E, m) across λ_L and λ_R, p and v^n continuous at λ*)
 are Lorentz covariant along the normal, so everything is written with rapidity differences only.
@@ -66,7 +66,7 @@ divided by max(W_L, W_R) first so that nothing overflows in f32.
 Known weaknesses: the Davis speeds do not bound strong shocks (a contact faster than max λ+ is
 out of reach: strong blast 1000 | 0.01 has λ_R = 0.82 < v* = 0.96) and the Rankine–Hugoniot form
 across λ_L misrepresents a wide rarefaction, so p* of large jumps is biased (Sod: −21 %, strong
-blast: −89 %, Pons+00 v^t = 0.9 | 0.9: −45 %; tests/test_riemann_approx.py measures every
+blast: −89 %, Pons+00 v^t = 0.9 | 0.9: −45 %; tests/unit/test_riemann_approx.py measures every
 published row).  For small jumps (neighbouring SPH particles) the error is second order in the
 jump.  HLLC has no vacuum: receding pairs get p* = 0 once the formula turns negative, or a small
 positive p*.

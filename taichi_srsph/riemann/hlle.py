@@ -39,7 +39,7 @@ d = e² − 1 − S² = ε(2 + ε) − S², ε = τ/D (no 1 − 1 cancellation),
 
 Known weaknesses: the HLL state averages the whole fan (both star plateaus, the rarefaction and
 the contact), so for large jumps p* and v* are poor (strong blast 1000|0.01: p* ≈ 250 against 18.6;
-measured per published row in tests/test_riemann_approx.py).  For small jumps the error is
+measured per published row in tests/unit/test_riemann_approx.py).  For small jumps the error is
 second order (a contact jump does not change p or v to first order).  The lab-frame sums lose
 relative precision ∝ γ² (d is a fraction ~1/γ² of e²), like the primitive recovery itself: in
 f32 an HLL state with γ ≳ 10³ (test 4 at v_L = 0.999999999, rounded to γ ≈ 2900) lands on the

@@ -31,7 +31,7 @@ rapidity:
 (upper sign: the wave moving into the left state).  F = 1 for v^t = 0, which gives the spec's
 closed form y_b = y_a ± [ψ(c_a) − ψ(c_b)].  The quadrature is done with composite
 Gauss-Legendre rules (10 nodes per panel of width ≤ 1/4 in φ; error ~1e-16).
-``tests/test_riemann.py`` checks the identity against the printed ODE, and also integrates the
+``tests/unit/test_riemann.py`` checks the identity against the printed ODE, and also integrates the
 printed ODE directly with RK4 in ln p.
 
 **Shock.**  Taub adiabat (Pons+00) for H_b, n_b = X p_b/(H_b − 1), mass flux

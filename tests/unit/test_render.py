@@ -176,7 +176,7 @@ def test_profile_frame_and_png(tmp_path):
 
 
 def test_flat_splat_equals_the_scatter(ti_f64):
-    """The splat Vulkan uses (one thread per particle and pixel, tests/test_gpu.py) deposits the
+    """The splat Vulkan uses (one thread per particle and pixel, tests/device/test_gpu.py) deposits the
     same sums as the per-particle scatter: the same pixels, the same fixed-point weights up to
     the last unit (the scatter's Gaussian recurrence against a direct exp)."""
     rng = np.random.default_rng(2)

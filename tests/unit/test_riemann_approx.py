@@ -214,7 +214,7 @@ def test_weak_wave_limit(ti_f64, base):
 
 def _extreme_states(rng, size):
     """Pressure ratios to 1e10, density ratios to 1e6, |v| to 1 − 5e-11, v^t = 0.999 both sides,
-    p to 1e-12, and strongly receding (vacuum-forming) pairs (as in tests/test_riemann.py)."""
+    p to 1e-12, and strongly receding (vacuum-forming) pairs (as in tests/unit/test_riemann.py)."""
     lp = rng.uniform(-12.0, 0.0, size)
     p_l = 10.0**lp
     p_r = 10.0 ** np.clip(lp + rng.uniform(-10.0, 10.0, size), -12.0, None)
