@@ -1,3 +1,4 @@
+import pytest
 """The ``compare`` command: backends this machine lacks are listed, not errors; the GPU rows
 (lavapipe in CI) carry their differences from cpu; two cpu-f64 runs agree bit for bit; f32 stays
 close to f64 over a few steps."""
@@ -8,6 +9,7 @@ from taichi_srsph import backend
 
 
 
+@pytest.mark.slow
 def test_compare_lists_backends_and_checks_cpu_determinism(cli, tmp_path):
     """jet2d at the size and step count of tests/device_checks.py, so that each run finds its
     kernels in Taichi's offline cache when the other test compiled them first."""

@@ -30,6 +30,7 @@ def _assert_bitwise(a_dir, b_dir, names):
     ("sod", ["--set", "n_left=200", "--set", "n_right=25"]),  # frozen buffers
     ("jet2d", ["--set", "particles=1200", "--set", "t_end=0.2"]),  # walls, time series, report
 ], ids=["sod", "jet2d"])
+@pytest.mark.slow
 def test_restart_reproduces_the_uninterrupted_run_bitwise(cli, tmp_path, scene, sets):
     full, cont = tmp_path / "full", tmp_path / "cont"
     common = [*sets, "--set", "snapshots=4", "--no-movie", "--quiet"]
@@ -76,6 +77,7 @@ def test_impossible_restarts_are_refused_in_one_line(cli, tmp_path):
     assert sorted(p.name for p in (tmp_path / "a").iterdir()) == before  # nothing written
 
 
+@pytest.mark.slow
 def test_fault_stops_with_the_particle_and_writes_the_last_good_state(tmp_path, monkeypatch):
     """Corrupt one particle's energy after step 5 (e < 0 has no primitive state): step 6 must stop
     the run naming that particle, and the last verified state (start of step 5) is written."""

@@ -20,7 +20,7 @@ import device_checks as dc
 
 ROOT = dc.ROOT
 
-pytestmark = pytest.mark.gpu
+pytestmark = [pytest.mark.gpu, pytest.mark.slow]  # the device children take minutes
 GPU_ARCHS = ("cuda", "vulkan")
 
 

@@ -2,6 +2,7 @@
 growing where the Euler drift x += vⁿΔt amplifies it (forces centred at tⁿ⁺½ by the half-step
 states; per step √(1 + (ωΔt)²/2)).  Scene sound1d."""
 import numpy as np
+import pytest
 
 from taichi_srsph import runner
 
@@ -13,19 +14,18 @@ WAVE = {"particles": 80, "modes": 2, "t_end": 4.1, "frames": 11}
 def _amplitude(drift):
     r = runner.run_scene("sound1d", {**WAVE, "drift": drift})
     assert r.summary["status"] == "completed"
-    return r.summary["diagnostics"]
+    return r.summary
 
 
+@pytest.mark.slow
 def test_euler_drift_amplifies_a_long_sound_wave_and_trapezoid_does_not(ti_f64):
     """Measured: Euler 1.51, trapezoid 0.83 after 610 steps (the Euler drift alone, without the
-    scheme's dissipation, would give 1.47 per 1000 steps)."""
-    euler, trap = _amplitude("euler"), _amplitude("trapezoid")
+    scheme's dissipation, would give 1.47 per 1000 steps).  Positions do not enter the pair terms'
+    antisymmetry: under either drift Σνe and ΣνS stay at round-off."""
+    runs = {drift: _amplitude(drift) for drift in ("euler", "trapezoid")}
+    euler, trap = runs["euler"]["diagnostics"], runs["trapezoid"]["diagnostics"]
     assert euler["amplitude_final"] > 1.2
     assert trap["amplitude_final"] < 1.0
     assert np.isclose(euler["z"], trap["z"], rtol=1e-3) and 0.03 < euler["z"] < 0.05
-
-
-def test_trapezoid_drift_conserves_energy_and_momentum(ti_f64):
-    """Positions do not enter the pair terms' antisymmetry: Σνe and ΣνS stay at round-off."""
-    r = runner.run_scene("sound1d", {**WAVE, "t_end": 0.7})
-    assert r.summary["energy_drift"] <= 1e-13 and r.summary["momentum_drift"] <= 1e-13
+    for s in runs.values():
+        assert s["energy_drift"] <= 1e-13 and s["momentum_drift"] <= 1e-13

@@ -30,6 +30,7 @@ def test_extreme_case_runs_with_physical_states(ti_f64, scene, over):
     assert math.isfinite(s["energy_drift_with_boundaries"])
 
 
+@pytest.mark.slow
 def test_ultra_shock_keeps_its_lorentz_factor(ti_f64):
     r = runner.run_scene("ultra_shock", {"vx_l": math.sqrt(1 - 1e-10), "n_left": 40, "n_right": 40,
                                          "max_steps": 200, "frames": 2})

@@ -48,6 +48,7 @@ def test_sonic_plane_is_interpolated_along_the_channel():
     assert jet._sonic(jet._planes(slow, P), P) is None
 
 
+@pytest.mark.slow
 def test_small_jet_is_sonic_inside_the_nozzle():
     """3000 particles to t = 0.8 (118 steps, ~30 s).  Measured: Mach 0.54 at the channel entrance,
     1.20 at its exit, 1 at 0.72 of its length, where γ = 1.133 (throat 1.1528, −1.7 %); channel

@@ -53,6 +53,7 @@ def test_hancock_rates_limits():
     assert ndot == 0.0 and pdot == 0.0 and not a.any()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("drift, bound", [("euler", 0.8), ("trapezoid", 0.9)])
 def test_time_centred_states_beat_euler_on_sod(drift, bound):
     """sod at 400 | 50: both half-step predictors lower L1(P) against plain Euler states.  With the

@@ -38,6 +38,7 @@ def test_cases_are_well_posed():
         assert star.wave_l in kinds[0] and star.wave_r in kinds[1], (case.name, star.wave_l, star.wave_r)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", SUBSET)
 def test_errors_do_not_grow_with_resolution(runs, name):
     series = [runs[name, n] for n in COUNTS]
@@ -46,6 +47,7 @@ def test_errors_do_not_grow_with_resolution(runs, name):
     assert series[1]["l1"]["n"] < 0.8 * series[0]["l1"]["n"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", SUBSET)
 def test_plateau_medians_match_the_star_state(runs, name):
     """At 100 left particles the medians are within 1 % (p*, v*) and 2 % (n*) of the exact star

@@ -87,6 +87,7 @@ def test_isolated_blob_conserves_energy_and_momentum(ti_f64):
     assert t1["baryons"] == t0["baryons"]  # ν is never changed
 
 
+@pytest.mark.slow
 def test_runs_are_bitwise_deterministic():
     first = _run("sod", n_left=200)
     again = runner.run_scene("sod", {"n_left": 200, "frames": 2})

@@ -290,6 +290,7 @@ def _sod(solver):
     return runner.run_scene("sod", {"n_left": 200, "riemann": solver, "frames": 2})
 
 
+@pytest.mark.slow
 def test_sph_sod_each_solver():
     ref = _sod("exact")
     l1_ref = ref.summary["diagnostics"]["l1"]
