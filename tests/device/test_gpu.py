@@ -10,6 +10,7 @@ import json
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,7 +19,7 @@ from taichi_srsph import backend
 
 import device_checks as dc
 
-ROOT = dc.ROOT
+ROOT = Path(__file__).resolve().parents[2]
 
 pytestmark = [pytest.mark.gpu, pytest.mark.slow]  # the device children take minutes
 GPU_ARCHS = ("cuda", "vulkan")
