@@ -34,7 +34,7 @@ from taichi_srsph.study import Rows
 #: n_left per case: the counts where a run takes minutes at most on two cores (mm03_p2: its shell,
 #: compressed 37× in the lab frame, sets Δt: 57 000 steps at 800)
 RESOLUTIONS = {"mb05_p1": (400, 800, 1600), "mb05_p2": (100, 200, 400), "mm03_p1": (400, 800, 1600),
-               "mm03_p2": (200, 400), "wall_0.9": (200, 400, 800), "sod_vt0.9": (400, 800, 1600),
+               "mm03_p2": (200, 400, 800), "wall_0.9": (200, 400, 800), "sod_vt0.9": (400, 800, 1600),
                "kis25_t5_vt0.9": (200, 400, 800)}
 QUANTITIES = ("n", "p", "vx")
 

@@ -56,14 +56,14 @@ def test_hancock_rates_limits():
 @pytest.mark.slow
 @pytest.mark.parametrize("drift, bound", [("euler", 0.8), ("trapezoid", 0.9)])
 def test_time_centred_states_beat_euler_on_sod(drift, bound):
-    """sod at 400 | 50: both half-step predictors lower L1(P) against plain Euler states.  With the
-    Euler drift (KIS25) measured at 800 | 100: shift 0.00302, hancock 0.00299, off 0.00538
-    (tools/decisions.py).  The trapezoid drift already time-centres the positions, so the states'
-    half step gains less: at 400 | 50 shift 0.00511, hancock 0.00512, off 0.00639."""
+    """sod at 200 | 25: both half-step predictors lower L1(P) against plain Euler states.
+    Measured L1(P) with the Euler drift (KIS25): shift 0.0102, hancock 0.0102, off 0.0136 (ratios
+    0.75); the trapezoid drift already time-centres the positions, so the states' half step gains
+    less: shift 0.00955, hancock 0.00957, off 0.0114 (ratios 0.84)."""
     l1 = {}
     for name, over in {"off": {"halfstep": False}, "shift": {"predictor": "shift"},
                        "hancock": {"predictor": "hancock"}}.items():
-        s = runner.run_scene("sod", {"n_left": 400, "frames": 2, "drift": drift, **over}, quiet=True).summary
+        s = runner.run_scene("sod", {"n_left": 200, "frames": 2, "drift": drift, **over}, quiet=True).summary
         assert s["status"] == "completed"
         l1[name] = s["diagnostics"]["l1"]["p"]
     assert l1["shift"] < bound * l1["off"], l1
