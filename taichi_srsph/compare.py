@@ -25,9 +25,11 @@ from pathlib import Path
 
 import numpy as np
 
+from . import io
 from .config import ConfigError
 
-FIELDS = {"n": "RestFrameDensities", "P": "Pressures", "lorentz": "LorentzFactors"}
+#: the compared quantities and their datasets (io.STORED_AS)
+FIELDS = {"n": io.STORED_AS["n"], "P": io.STORED_AS["p"], "lorentz": io.STORED_AS["lorentz"]}
 
 
 def add_arguments(sp):
@@ -52,7 +54,6 @@ def _split(text: str, allowed, what: str) -> list[str]:
 
 
 def _final_state(run_dir: Path) -> dict:
-    from . import io
 
     snaps = io.list_snapshots(run_dir)
     if not snaps:
@@ -150,7 +151,6 @@ def main(args) -> int:
     result = {"scene": args.name, "set": args.sets, "steps": args.steps, "rows": rows,
               "cpu_f64_bitwise": (_bitwise(states["cpu-f64"], states["cpu-f64#2"])
                                   if "cpu-f64" in states and "cpu-f64#2" in states else None)}
-    from . import io
 
     io.write_summary(out / "compare.json", result)
     table = format_table(result)

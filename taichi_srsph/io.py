@@ -270,6 +270,12 @@ SCHEMA: dict[str, Dataset] = {
 #: the particle-state arrays :func:`write_snapshot` needs (one row per particle)
 SOURCES = tuple(dict.fromkeys(d.source for d in SCHEMA.values()))
 
+#: the dataset that holds each state array as the code has it (no SWIFT scaling or shift): what
+#: the project's own readers (compare, tools) read
+STORED_AS = {"vel": "Velocities", "pid": "ParticleIDs", "nu": "BaryonNumbers", "N": "LabDensities",
+             "n": "RestFrameDensities", "h": "GaussianWidths", "p": "Pressures", "u": "InternalEnergies",
+             "lorentz": "LorentzFactors", "S": "CanonicalMomenta", "e": "CanonicalEnergies"}
+
 
 def _ascii(text: str) -> np.bytes_:
     """A fixed-length string attribute, as SWIFT writes them (yt and swiftsimio decode these)."""

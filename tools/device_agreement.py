@@ -40,9 +40,9 @@ def _state(run_dir: Path, gamma_ad: float):
     order = np.argsort(p["ParticleIDs"])
     x = snap.positions[order][:, :2]
     v = np.asarray(p["Velocities"])[order][:, :2]
-    n = np.asarray(p["RestFrameDensities"])[order]
+    n = np.asarray(p[io.STORED_AS["n"]])[order]
     pr = np.asarray(p["Pressures"])[order]
-    h = np.asarray(p["GaussianWidths"])[order]
+    h = np.asarray(p[io.STORED_AS["h"]])[order]
     H = 1.0 + gamma_ad / (gamma_ad - 1.0) * pr / n
     cs = np.sqrt((gamma_ad - 1.0) * (H - 1.0) / H)
     return x, v, pr, h, cs

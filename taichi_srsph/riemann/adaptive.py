@@ -31,7 +31,7 @@ import functools
 
 import taichi as ti
 
-from .. import fmath
+from .. import eos, fmath
 from ..config import NUMERICS
 from . import register
 from ._pair import below_light, mirror_symmetric
@@ -58,7 +58,7 @@ def _make(theta: float):
         sr = _side(n_r, p_r, vn_r, vt_r, 1.0, gamma_ad)
         d_l, d_r, y, weak = _linear(sl, sr, vn_l, vn_r, gamma_ad, ti.static(theta))
         p_star, v_star = 0.0, 0.0
-        if weak and ti.static(2.0 * theta) * (gamma_ad - 1.0) < gamma_ad:  # θ < X/2: no vacuum
+        if weak and ti.static(2.0 * theta) < eos.x_factor(gamma_ad):  # θ < X/2: no vacuum
             p_star = sl[_P] * fmath.exp(d_l)
             v_star = _odd_tanh(y)
         else:
