@@ -44,6 +44,12 @@ def sod2d(cli, tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
+def jet2d(cli, tmp_path_factory):
+    """Walls, an opening and gas in vacuum: the domain is widened beyond the box where gas left."""
+    return _run(cli, tmp_path_factory, "jet2d", "--set", "particles=1200", "--t-end", "0.05")
+
+
+@pytest.fixture(scope="module")
 def synthetic3d(tmp_path_factory):
     """A 3D snapshot written directly (no 3D scene yet): a jittered 6³ lattice in [-1, 1]³ moving
     radially, with a density and pressure profile."""
@@ -75,7 +81,7 @@ def _by_id(ids, *arrays):
     return [np.asarray(a)[order] for a in arrays]
 
 
-@pytest.mark.parametrize("which,dim", [("vacuum1d", 1), ("sod2d", 2), ("synthetic3d", 3)])
+@pytest.mark.parametrize("which,dim", [("vacuum1d", 1), ("sod2d", 2), ("jet2d", 2), ("synthetic3d", 3)])
 def test_yt_returns_the_project_values(request, which, dim):
     path = _snapshot(request, which)
     own = io.read_snapshot(path)
@@ -102,7 +108,7 @@ def test_yt_returns_the_project_values(request, which, dim):
     assert np.allclose(hsml, support_per_swift_h("cubic", dim) * SQRT2 * ref["h"], rtol=1e-14)
 
 
-@pytest.mark.parametrize("which,dim", [("vacuum1d", 1), ("sod2d", 2), ("synthetic3d", 3)])
+@pytest.mark.parametrize("which,dim", [("vacuum1d", 1), ("sod2d", 2), ("jet2d", 2), ("synthetic3d", 3)])
 def test_swiftsimio_returns_the_project_values(request, which, dim):
     path = _snapshot(request, which)
     own = io.read_snapshot(path)
