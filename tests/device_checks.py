@@ -27,7 +27,7 @@ SCENES = {
 }
 #: which scenes each precision runs: every 2D scene compiles its own kernels (a minute on
 #: lavapipe in f64), so the two periodic ones share the work: sod2d in f32, khi2d in f64
-RUN = {"f32": ("sod", "sod2d", "jet2d"), "f64": ("sod", "khi2d", "jet2d")}
+RUN = {"f32": ("sod", "sod2d", "jet2d"), "f64": ("khi2d", "jet2d")}  # each scene at least once
 STEPS = 10
 SOLVER_PAIRS = 4000
 

@@ -242,8 +242,9 @@ def test_sigterm_finishes_outputs(tmp_path, signame):
     out = tmp_path / "run"
     env = {**os.environ, "TI_SKIP_VERSION_CHECK": "ON",
            "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep)}
+    # 40 movie frames: the signal comes at t_end/5 with four fifths of the run (~1000 steps) left
     proc = subprocess.Popen([sys.executable, "-m", "taichi_srsph", "scene", "sod", "--set", "n_left=300",
-                             "--set", "frames=400", "--out", str(out), "--quiet"], cwd=ROOT, env=env,
+                             "--set", "frames=40", "--out", str(out), "--quiet"], cwd=ROOT, env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     deadline = time.time() + 120
     while not (out / "snapshot_0001.h5").exists() and time.time() < deadline:  # t = t_end/5 reached

@@ -110,7 +110,7 @@ def test_f64_special_functions_are_accurate(device_run):
 
 # ---- whole scenes -----------------------------------------------------------------------------
 def test_scenes_agree_with_cpu(device_run):
-    """10 steps of sod, sod2d (f32), khi2d (f64) and jet2d against cpu in the same precision,
+    """10 steps of sod, sod2d (f32), khi2d (f64) and jet2d (both) against cpu in the same precision,
     particle by particle.  f64: the
     exact solver's last Newton iterate and the libms differ at 10⁻¹⁵–10⁻¹³, and ten steps of pair
     sums carry that along: the median relative difference of n, P, γ must stay ≤ 10⁻¹² and the

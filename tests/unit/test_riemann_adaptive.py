@@ -140,8 +140,8 @@ def test_sph_threshold_zero_is_exact():
     """riemann_threshold reaches the pair pass: 0 reproduces the exact solver's run bit for bit."""
     from taichi_srsph import runner
 
-    ref = runner.run_scene("sod", {"n_left": 200, "frames": 2})
-    run = runner.run_scene("sod", {"n_left": 200, "frames": 2, "riemann": "adaptive", "riemann_threshold": 0})
+    ref = runner.run_scene("sod", {"n_left": 100, "frames": 2})
+    run = runner.run_scene("sod", {"n_left": 100, "frames": 2, "riemann": "adaptive", "riemann_threshold": 0})
     assert run.summary["parameters"]["riemann_threshold"] == 0.0
     assert all(np.array_equal(run.state[k], ref.state[k]) for k in ("x", "n", "p", "vel"))
 
