@@ -13,6 +13,9 @@ import time
 from pathlib import Path
 
 import numpy as np
+import taichi as ti
+
+from taichi_srsph import fmath
 
 #: scenes run for STEPS steps on both sides (small counts: the compile dominates on lavapipe).
 #: Sod's pressure ratio 10 lies exactly on the default C_cd threshold 10^C_cd, so whether its
@@ -59,6 +62,22 @@ def conserved_states(m: int = 4000, seed: int = 5):
     d = rng.normal(size=(m, 2))
     v = (speed / np.linalg.norm(d, axis=1))[:, None] * d
     return con2prim.to_conserved_np(n, v, p, 5.0 / 3.0)
+
+
+@ti.kernel
+def apply_fmath(x: ti.types.ndarray(), y: ti.types.ndarray(), which: ti.template()):
+    """y = the project's ``which`` (exp, log, tanh, expm1; else the cube root) of x, elementwise."""
+    for i in range(x.shape[0]):
+        if ti.static(which == "exp"):
+            y[i] = fmath.exp(x[i])
+        elif ti.static(which == "log"):
+            y[i] = fmath.log(x[i])
+        elif ti.static(which == "tanh"):
+            y[i] = fmath.tanh(x[i])
+        elif ti.static(which == "expm1"):
+            y[i] = fmath.expm1(x[i])
+        else:
+            y[i] = fmath.root(x[i], 3)
 
 
 def fmath_points(n: int = 1_000_000, seed: int = 9):
@@ -160,26 +179,10 @@ def main(arch: str, precision: str, out: Path, only=None) -> int:
         np.savez(out / "con2prim.npz", n=r.n, v=r.v, p=r.p, lorentz=r.lorentz)
 
     def special_functions():
-        import taichi as ti
-
-        @ti.kernel
-        def apply(x: ti.types.ndarray(), y: ti.types.ndarray(), which: ti.template()):
-            for i in range(x.shape[0]):
-                if ti.static(which == "exp"):
-                    y[i] = fmath.exp(x[i])
-                elif ti.static(which == "log"):
-                    y[i] = fmath.log(x[i])
-                elif ti.static(which == "tanh"):
-                    y[i] = fmath.tanh(x[i])
-                elif ti.static(which == "expm1"):
-                    y[i] = fmath.expm1(x[i])
-                else:
-                    y[i] = fmath.root(x[i], 3)
-
         ulp = {}
         for name, x in fmath_points().items():
             y = np.zeros_like(x)
-            apply(x, y, name)
+            apply_fmath(x, y, name)
             ref = {"exp": np.exp, "log": np.log, "tanh": np.tanh, "expm1": np.expm1, "cbrt": np.cbrt}[name](x)
             # in units of the relative spacing 2⁻⁵² (np.spacing itself flushes to zero for tiny
             # values once Taichi has set flush-to-zero on this thread)

@@ -2,27 +2,11 @@
 cpu with ``FORCE_OWN``, against NumPy; and the native binding everywhere else."""
 import numpy as np
 import pytest
-import taichi as ti
 
 import device_checks as dc
 from taichi_srsph import fmath
 
 REFERENCE = {"exp": np.exp, "log": np.log, "tanh": np.tanh, "expm1": np.expm1, "cbrt": np.cbrt}
-
-
-@ti.kernel
-def _apply(x: ti.types.ndarray(), y: ti.types.ndarray(), which: ti.template()):
-    for i in range(x.shape[0]):
-        if ti.static(which == "exp"):
-            y[i] = fmath.exp(x[i])
-        elif ti.static(which == "log"):
-            y[i] = fmath.log(x[i])
-        elif ti.static(which == "tanh"):
-            y[i] = fmath.tanh(x[i])
-        elif ti.static(which == "expm1"):
-            y[i] = fmath.expm1(x[i])
-        else:
-            y[i] = fmath.root(x[i], 3)
 
 
 @pytest.fixture
@@ -51,7 +35,7 @@ def test_within_a_few_ulp_over_the_whole_range(own, name):
     polynomials and range reductions give (docs/backends.md lists the measured values)."""
     x = dc.fmath_points()[name]
     y = np.zeros_like(x)
-    _apply(x, y, name)
+    dc.apply_fmath(x, y, name)
     assert np.max(_ulps(y, REFERENCE[name](x))) <= 4.0
 
 
@@ -60,7 +44,7 @@ def test_special_values(own):
     out = {}
     for name in ("exp", "log", "tanh"):
         y = np.zeros_like(x)
-        _apply(x, y, name)
+        dc.apply_fmath(x, y, name)
         out[name] = y
     e, lg, th = out["exp"], out["log"], out["tanh"]
     assert e[0] == np.inf and e[1] == 0.0 and np.isnan(e[2]) and e[3] == 1.0 and e[5] == np.inf and e[6] == 0.0
@@ -72,6 +56,6 @@ def test_tanh_is_odd_bit_for_bit(own):
     """The pair solvers rely on tanh(−y) = −tanh(y) exactly (antisymmetric pair terms)."""
     x = np.random.default_rng(0).uniform(-30, 30, 100_000)
     y, z = np.zeros_like(x), np.zeros_like(x)
-    _apply(x, y, "tanh")
-    _apply(-x, z, "tanh")
+    dc.apply_fmath(x, y, "tanh")
+    dc.apply_fmath(-x, z, "tanh")
     assert np.array_equal(y, -z)
