@@ -91,6 +91,14 @@ def parse_value(value: Any, kind: type) -> Any:
 #: Numerics parameters: name → Param (defaults = the paper's choices, KIS25 §6, or the
 #: measured choice where the paper is silent; see docs/decisions.md).
 NUMERICS = {
+    "scheme": Param("godunov", str, "pair terms: godunov (a Riemann problem per pair, KIS25) or standard "
+                    "(standard SR SPH: the pair means plus signal-velocity artificial viscosity, Chow & Monaghan "
+                    "1997 / Rosswog 2010; riemann, recon, halfstep, predictor, switch and dissipation do not "
+                    "apply)", choices=("godunov", "standard")),
+    "av_alpha": Param(1.0, float, "scheme=standard: artificial-viscosity coefficient α (K = α/2 of Chow & "
+                      "Monaghan 1997)", lo=0.0),
+    "av_cond": Param(0.0, float, "scheme=standard: artificial-conductivity coefficient α_u (Price 2008; 0 = "
+                     "none, 1 = the published value)", lo=0.0),
     "riemann": Param("exact", str, "pair Riemann solver (registry name)"),
     "riemann_threshold": Param(0.03, float, "riemann=adaptive: a pair whose two linearised waves both change "
                                "ln P by less than this (strength s) gets the closed-form linearised star state, "
@@ -134,6 +142,9 @@ NUMERICS = {
 class Numerics:
     """The scheme's choices; build with :func:`numerics_from` to validate."""
 
+    scheme: str = "godunov"
+    av_alpha: float = 1.0
+    av_cond: float = 0.0
     riemann: str = "exact"
     riemann_threshold: float = 0.03
     interp: str = "linear"

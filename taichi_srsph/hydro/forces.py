@@ -17,6 +17,7 @@ from .. import backend, kernel
 from ..boundaries import sees
 from ..scan import Scan
 from ..state import FLUID
+from .standard import StandardPairs
 
 R_FORCE = kernel.CUTOFF["force"]
 #: particles whose pair list (≲ 10³ pairs each) a 32-bit offset can address
@@ -42,6 +43,7 @@ class PairForces:
         self.gamma_ad = float(gamma_ad)
         self.solver = solver  # a ti.func with the registry's pair signature
         self.recon = reconstruction
+        self.standard = StandardPairs(state, numerics)  # scheme=standard
         self.red_i = ti.field(ti.i32, shape=())
         self.npair = ti.field(ti.i32, shape=state.capacity)
         # pair offsets: 64-bit where the device has it (the pair count passes 2³¹ near 10⁷
@@ -85,7 +87,8 @@ class PairForces:
 
     @ti.func
     def pair(self, i, j, r, dt):
-        """Riemann problem between i (right state) and j (left state) along e = (xᵢ−xⱼ)/|r|.
+        """Riemann problem between i (right state) and j (left state) along e = (xᵢ−xⱼ)/|r|
+        (``scheme=standard``: the standard-SPH pair terms of :mod:`.standard` instead).
 
         Returns (P* V² K, v*): the momentum term is that times r, the energy term times v*|r|."""
         ds = ti.sqrt(r.dot(r))
@@ -95,10 +98,15 @@ class PairForces:
             ev[d] = e[d]
         v2, sstar = self.recon.v2_interp(self.s.V[i], self.s.V[j], self.s.grad_V[i].dot(e),
                                          self.s.grad_V[j].dot(e), ds, self.s.h[i], self.s.h[j])
-        p_jump = self.recon.pressure_jump(self.s.p[i], self.s.p[j])
-        n_l, p_l, u_l, vt_j, n_r, p_r, u_r, vt_i = self.recon.states(i, j, e, ev, ds, sstar, p_jump, dt)
-        p_star, v_star = self.solver(n_l, p_l, u_l, vt_j, n_r, p_r, u_r, vt_i, self.gamma_ad)
-        p_star, v_star = self.recon.dissipation(i, j, p_jump, p_star, v_star, p_l, p_r, u_l, u_r)
+        p_star = 0.0
+        v_star = 0.0
+        if ti.static(self.num.scheme == "standard"):
+            p_star, v_star = self.standard.terms(i, j, ev)
+        else:
+            p_jump = self.recon.pressure_jump(self.s.p[i], self.s.p[j])
+            n_l, p_l, u_l, vt_j, n_r, p_r, u_r, vt_i = self.recon.states(i, j, e, ev, ds, sstar, p_jump, dt)
+            p_star, v_star = self.solver(n_l, p_l, u_l, vt_j, n_r, p_r, u_r, vt_i, self.gamma_ad)
+            p_star, v_star = self.recon.dissipation(i, j, p_jump, p_star, v_star, p_l, p_r, u_l, u_r)
         r2 = ds * ds
         K = kernel.force_weight(r2, self.s.h[i], self.dim) + kernel.force_weight(r2, self.s.h[j], self.dim)
         return p_star * v2 * K, v_star
