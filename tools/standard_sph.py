@@ -3,8 +3,10 @@ scene of the paper run with the standard scheme.
 
     python tools/standard_sph.py contact   # Sod's contact: the pressure blip, equal ν and equal spacing
     python tools/standard_sph.py shocks    # blast and strong_blast: shock position, overshoot, noise
-    python tools/standard_sph.py khi       # khi2d mode amplitude: Godunov, standard, standard + conductivity
-    python tools/standard_sph.py scenes    # scheme=standard on every scene of the paper, default counts
+    python tools/standard_sph.py khi       # khi2d (5000 particles, t = 1.5) mode amplitude: Godunov,
+                                           # standard, standard + conductivity
+    python tools/standard_sph.py scenes    # scheme=standard on every scene of the paper (the studies'
+                                           # rows and ultra_shock, tangential, sod2d at their defaults)
 
 Each study writes ``docs/results/standard_<study>.json`` (rows; a study run again skips the rows
 it holds and resumes) and ``docs/figures/standard_<study>.png``, and prints a Markdown table.
@@ -205,7 +207,7 @@ KHI_VARIANTS = {"godunov": {}, "standard": {"scheme": "standard"},
 
 def khi(args):
     rows = Rows.load(args.out or ROOT / "docs/results/standard_khi.json")
-    particles = args.particles or 20000
+    particles = args.particles or 5000
     for variant, extra in KHI_VARIANTS.items():
         label = f"khi2d particles={particles} t_end={args.t_end} {variant}"
         if label in rows:
@@ -253,9 +255,12 @@ def _figure_khi(rows, path):
 
 
 # ---- every scene of the paper ---------------------------------------------------------------------
-PAPER_SCENES = {"sod": {}, "blast": {}, "strong_blast": {}, "ultra_shock": {},
-                "tangential vt 0.9 | 0.9": {"scene": "tangential", "vt_l": 0.9, "vt_r": 0.9},
-                "sod2d": {}, "khi2d": {}}
+#: run here (scheme=standard, the scene's defaults); sod, blast, strong_blast and khi2d are the
+#: standard-scheme rows of the three studies above, read from their result files
+PAPER_SCENES = {"ultra_shock": {}, "tangential vt 0.9 | 0.9": {"scene": "tangential", "vt_l": 0.9, "vt_r": 0.9},
+                "sod2d": {}}
+FROM_STUDIES = (("sod", "contact", "equal ν (3200 | 400) standard"), ("blast", "shocks", "blast standard α=1"),
+                ("strong_blast", "shocks", "strong_blast standard α=1"), ("khi2d", "khi", None))
 
 
 def scenes(args):
@@ -266,28 +271,32 @@ def scenes(args):
         over = dict(over)
         scene = over.pop("scene", label)
         t0 = time.time()
-        try:
-            r = runner.run_scene(scene, {"frames": 2, "scheme": "standard", **over}, quiet=True)
-            s = r.summary
-            d = s.get("diagnostics", {})
-            row = {"key": label, "scene": scene, "status": s["status"], "steps": s["steps"], "t": s["time"],
-                   "message": s.get("message") or "", "particles": s["particles"], "l1": d.get("l1"),
-                   "tau_measured": d.get("tau_measured"),
-                   "plateaus": {k: {q: v.get(q) for q in ("p_relerr", "vx_relerr", "n_relerr", "p_scatter")}
-                                for k, v in d.get("plateaus", {}).items()}}
-        except Exception as exc:  # a fault is a result here: record it and go on
-            row = {"key": label, "scene": scene, "status": "error", "message": f"{type(exc).__name__}: {exc}"}
-        row["wall_seconds"] = time.time() - t0
+        r = runner.run_scene(scene, {"frames": 2, "scheme": "standard", **over}, quiet=True)
+        s = r.summary
+        d = s.get("diagnostics", {})
+        row = {"key": label, "scene": scene, "status": s["status"], "steps": s["steps"], "t": s["time"],
+               "message": s.get("message") or "", "particles": s["particles"], "l1": d.get("l1"),
+               "plateaus": {k: {q: v.get(q) for q in ("p_relerr", "vx_relerr", "n_relerr", "p_scatter")}
+                            for k, v in d.get("plateaus", {}).items()},
+               "wall_seconds": time.time() - t0}
         rows.put(row)
         _say(row, "status")
-    print("| scene | particles | status | steps | right/shell plateau P error | L1(n) |")
+    table = []
+    for scene, study, key in FROM_STUDIES:
+        found = Rows.load(ROOT / f"docs/results/standard_{study}.json")
+        if key is None:  # khi: the plain standard variant
+            key = next((k for k in found.keys() if k.endswith(" standard")), None)
+        r = found.get(key) if key else None
+        table.append((scene, r if r else {"status": f"not run (python tools/standard_sph.py {study})"}))
+    table += [(r["key"], r) for r in rows.values()]
+    print("| scene | particles | status | steps | right (shell) plateau P error | L1(n) |")
     print("|---|---|---|---|---|---|")
-    for r in rows.values():
+    for label, r in table:
         pl = (r.get("plateaus") or {}).get("right", {})
         pe = "–" if not pl or pl.get("p_relerr") is None else f"{100 * pl['p_relerr']:.2f} %"
         l1 = "–" if not r.get("l1") else f"{r['l1']['n']:.2e}"
         status = r["status"] + (f" ({r['message']})" if r.get("message") else "")
-        print(f"| {r['key']} | {r.get('particles', '–')} | {status} | {r.get('steps', '–')} | {pe} | {l1} |")
+        print(f"| {label} | {r.get('particles', '–')} | {status} | {r.get('steps', '–')} | {pe} | {l1} |")
 
 
 def _say(row, field):
@@ -299,7 +308,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("study", choices=("contact", "shocks", "khi", "scenes"))
     ap.add_argument("--particles", type=int, default=None, help="quick run: scale the counts (see above)")
-    ap.add_argument("--t-end", type=float, default=1.0, help="khi: end time (default 1)")
+    ap.add_argument("--t-end", type=float, default=1.5, help="khi: end time (default 1.5, past the fit window)")
     ap.add_argument("--out", default=None, help="result file (default docs/results/standard_STUDY.json)")
     args = ap.parse_args(argv)
     {"contact": contact, "shocks": shocks, "khi": khi, "scenes": scenes}[args.study](args)
