@@ -57,6 +57,11 @@ def contact_row(label: str, over: dict) -> dict:
     |P − P*|/P*, its sign, and the width (in units of x) where |P − P*|/P* > 1 %."""
     r, wall = _run("sod", over)
     s = r.summary
+    row = {"key": label, "scene": "sod", "overrides": over, "status": s["status"], "steps": s["steps"],
+           "wall_seconds": wall, "particles": s["particles"], "message": s.get("message") or "",
+           "time": s["time"]}
+    if s["status"] != "completed":
+        return row
     params = s["parameters"]
     xi, p, n, vx = _sorted(r.state, params["x0"], params["t_end"])
     tail, c, shock = _stars(s)
@@ -67,8 +72,7 @@ def contact_row(label: str, over: dict) -> dict:
     x_win = xi[win] * params["t_end"]
     off = x_win[np.abs(dev) > 0.01]
     keep = (xi > c - 0.8 * (c - tail)) & (xi < c + 0.8 * (shock - c))
-    return {"key": label, "scene": "sod", "overrides": over, "status": s["status"], "steps": s["steps"],
-            "wall_seconds": wall, "particles": s["particles"], "p_star": p_star,
+    return {**row, "p_star": p_star,
             "blip": float(dev[k]), "blip_abs": float(abs(dev[k])),
             "blip_width": float(off.max() - off.min()) if off.size else 0.0,
             "particles_off_1pc": int(off.size), "l1": s["diagnostics"]["l1"],
@@ -91,6 +95,10 @@ def contact(args):
     print("| case | scheme | particles | largest (P − P*)/P* near the contact | width with |ΔP| > 1 % | L1(P) |")
     print("|---|---|---|---|---|---|")
     for r in rows.values():
+        if r["status"] != "completed":
+            print(f"| {r['case']} | {r['scheme']} | {r['particles']} | {r['status']} at t = {r['time']:.4g} after "
+                  f"{r['steps']} steps: {r['message']} | | |")
+            continue
         print(f"| {r['case']} | {r['scheme']} | {r['particles']} | {100 * r['blip']:+.2f} % | "
               f"{r['blip_width']:.4f} ({r['particles_off_1pc']} particles) | {r['l1']['p']:.2e} |")
     _figure_contact(rows, ROOT / "docs/figures/standard_contact.png")
@@ -104,7 +112,7 @@ def _figure_contact(rows, path):
     fig, axes = plt.subplots(1, len(cases), figsize=(6 * len(cases), 4), squeeze=False)
     for ax, case in zip(axes[0], cases):
         for r in rows.values():
-            if r["case"] != case:
+            if r["case"] != case or r["status"] != "completed":
                 continue
             pr = r["profile"]
             ax.plot(pr["xi"], np.array(pr["p"]) / r["p_star"], ".", ms=2, label=r["scheme"])
