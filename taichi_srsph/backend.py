@@ -168,8 +168,13 @@ def select(arch: str, precision: str) -> Device:
 
 
 def init(arch: str = "cpu", precision: str = "f64", fast_math: bool | None = None,
-         debug: bool = False) -> BackendInfo:
-    """Initialise Taichi (once).  ``fast_math`` defaults to off in f64 (validation) and on in f32."""
+         debug: bool = False, fresh: bool = False) -> BackendInfo:
+    """Initialise Taichi: once, or with ``fresh`` anew (every field made before is released).
+    ``fast_math`` defaults to off in f64 (validation) and on in f32.
+
+    A run starts on a fresh program (``runner.execute``): its fields then get the same ids as in
+    a new process, so the kernels keep the keys under which Taichi's offline cache stored them,
+    and a second run in one process loads them instead of compiling them again."""
     global _current
     if precision not in PRECISIONS:
         raise ValueError(f"precision must be one of {', '.join(PRECISIONS)}, got {precision!r}")
@@ -178,7 +183,7 @@ def init(arch: str = "cpu", precision: str = "f64", fast_math: bool | None = Non
     if fast_math is None:
         fast_math = precision == "f32"
     info = BackendInfo(concrete, precision, bool(fast_math), dev.name, dev.kind, dev.f64, dev.i64)
-    if _current == info and not debug:
+    if _current == info and not debug and not fresh:
         return info
     import taichi as ti
 

@@ -21,19 +21,23 @@ import taichi as ti
 
 from . import backend
 from .scan import Scan
+from .state import padded
 
 
 @ti.data_oriented
 class Grid:
     def __init__(self, dim: int, capacity: int, max_cells=None):
         self.dim, self.capacity = dim, capacity
+        # at most max_cells cells are used (the cell size grows until they suffice); the cell
+        # fields hold padded(max_cells) so that nearby sizes share field shapes (state.padded)
         self.max_cells = int(max_cells or max(64, 2 * capacity))
+        cells = padded(self.max_cells)
         real = backend.real()
         self.cell_of = ti.field(ti.i32, shape=capacity)
         self.order = ti.field(ti.i32, shape=capacity)
-        self.count = ti.field(ti.i32, shape=self.max_cells)
-        self.start = ti.field(ti.i32, shape=self.max_cells + 1)
-        self.cursor = ti.field(ti.i32, shape=self.max_cells)
+        self.count = ti.field(ti.i32, shape=cells)
+        self.start = ti.field(ti.i32, shape=cells + 1)
+        self.cursor = ti.field(ti.i32, shape=cells)
         self.lo = ti.Vector.field(dim, real, shape=())
         self.hi = ti.Vector.field(dim, real, shape=())
         self.origin = ti.Vector.field(dim, real, shape=())
@@ -41,9 +45,9 @@ class Grid:
         self.cs = ti.field(real, shape=())
         # largest h within `reach` of each cell (max-filter of the per-cell maximum): lets a
         # particle search exactly as far as the widest kernel that can touch it
-        self.hcell = ti.field(real, shape=self.max_cells)
-        self.hnear = ti.field(real, shape=self.max_cells)
-        self.scan = Scan(self.max_cells)
+        self.hcell = ti.field(real, shape=cells)
+        self.hnear = ti.field(real, shape=cells)
+        self.scan = Scan(cells)
         self.n_particles = 0
         self.cell_size = 0.0
         self.shape = (0,) * dim

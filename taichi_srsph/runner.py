@@ -164,7 +164,7 @@ def build(plan: Plan):
 
 def execute(plan: Plan) -> Result:
     scene, params = plan.scene, plan.params
-    info = backend.init(plan.numerics.arch, plan.numerics.precision)
+    info = backend.init(plan.numerics.arch, plan.numerics.precision, fresh=True)
     wall0 = _time.perf_counter()
     sim = build(plan)
     t_end = float(scene.t_end(params))

@@ -36,8 +36,9 @@ class Simulation:
         self.has_buffers = bool(np.any(kind != FLUID))
         m = len(setup.x)
         extra = sum(b.ghost_capacity(setup, numerics) for b in setup.boundaries)
-        self.state = ParticleState(setup.dim, setup.vdim, capacity or (m + extra))
-        self.grid = Grid(setup.dim, self.state.capacity)
+        slots = capacity or (m + extra)
+        self.state = ParticleState(setup.dim, setup.vdim, slots)
+        self.grid = Grid(setup.dim, self.state.capacity, max_cells=max(64, 2 * slots))
         self.hydro = Hydro(self.state, self.grid, numerics, gamma_ad, riemann.get(numerics.riemann, numerics))
         self.boundaries = list(setup.boundaries)
         bits = 0

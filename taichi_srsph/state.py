@@ -19,6 +19,20 @@ import taichi as ti
 from . import backend
 
 FLUID, FROZEN, GHOST = 0, 1, 2
+#: allocations up to this many slots are rounded up to a power of two (:func:`padded`)
+SMALL = 1 << 14
+
+
+def padded(n: int) -> int:
+    """Slots to allocate for ``n``: the next power of two up to 2¹⁴ (a few MB at most), above that
+    the smallest m·2ᵏ ≥ n with 8 ≤ m ≤ 15 (at most 12.5 % more).  Runs of nearby sizes then have
+    fields of equal shapes, and Taichi's offline cache, whose key includes the shapes of the
+    fields a kernel touches, serves them the same compiled kernels."""
+    n = max(int(n), 1)
+    if n <= SMALL:
+        return 1 << (n - 1).bit_length()
+    step = 1 << (n.bit_length() - 4)
+    return -(-n // step) * step
 
 #: persistent per-particle fields (name → "scalar" | "pos" | "vel" | "int")
 CARRIED = {
@@ -35,12 +49,13 @@ WORK = {
 
 @ti.data_oriented
 class ParticleState:
-    """Owns the particle fields (capacity ``capacity``: real particles plus ghost slots)."""
+    """Owns the particle fields: real particles plus ghost slots, ``capacity`` = :func:`padded` of
+    the slots asked for."""
 
     def __init__(self, dim: int, vdim: int, capacity: int):
         if vdim < dim:
             raise ValueError("vdim must be >= dim")
-        self.dim, self.vdim, self.capacity = dim, vdim, capacity
+        self.dim, self.vdim, self.capacity = dim, vdim, padded(capacity)
         self.real = backend.real()
         self.n_real = 0  # fluid + frozen particles, stored first
         self.n_total = 0  # n_real + ghosts

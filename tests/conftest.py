@@ -45,14 +45,14 @@ def cli():
 
 @pytest.fixture
 def ti_f64():
-    """Taichi on cpu in double precision (validation precision)."""
-    return backend.init("cpu", "f64")
+    """Taichi on cpu in double precision (validation precision), a fresh program per test."""
+    return backend.init("cpu", "f64", fresh=True)
 
 
 @pytest.fixture
 def ti_f32():
-    """Taichi on cpu in single precision."""
-    return backend.init("cpu", "f32")
+    """Taichi on cpu in single precision, a fresh program per test."""
+    return backend.init("cpu", "f32", fresh=True)
 
 
 def pytest_collection_modifyitems(config, items):

@@ -16,7 +16,7 @@ import taichi as ti
 from .. import backend, kernel
 from ..boundaries import sees
 from ..scan import Scan
-from ..state import FLUID
+from ..state import FLUID, padded
 from .standard import StandardPairs
 
 R_FORCE = kernel.CUTOFF["force"]
@@ -184,7 +184,7 @@ class PairForces:
         self._count_pairs(count)
         total = self.pair_scan.exclusive(self.npair, self.poff, count, total=True)
         if self.lists is None or total > self.lists.capacity:
-            self.lists = PairList(int(1.3 * total) + 1024, self.s.real)
+            self.lists = PairList(padded(int(1.3 * total) + 1024), self.s.real)
         self.n_pairs = total
         self._solve_pairs(count, dt, self.lists)
         self.red_i[None] = -1
