@@ -8,6 +8,8 @@
   monotonicity switch, the half-step predictor, Balsara dissipation;
 * :mod:`.forces` — the pair list: each unordered pair's Riemann problem once, gathered per
   particle with opposite signs;
+* :mod:`.standard` — ``scheme=standard``: the pair terms of standard SPH with artificial
+  viscosity (and conductivity) in place of the Riemann problem;
 * :mod:`.integrator` — the update (forward Euler, positions by the drift rule) and the
   reductions over particles.
 
