@@ -112,7 +112,8 @@ NUMERICS = {
     "dissipation": Param("full", str, "Riemann-solver dissipation per pair: full (KIS25), or balsara: p*, v* "
                          "blended towards the pair means by f = |∇·v|/(|∇·v|+|∇×v|) except across pressure jumps "
                          "(Balsara 1995; not in KIS25; see README khi2d)", choices=("full", "balsara")),
-    "drift": Param("trapezoid", str, "position update: euler xⁿ⁺¹ = xⁿ + vⁿΔt (KIS25 §5), or trapezoid "
+    "drift": Param("trapezoid", str, "position update of the Godunov scheme (scheme=standard: xⁿ⁺¹ = xⁿ + vⁿ⁺¹Δt, leapfrog): "
+                   "euler xⁿ⁺¹ = xⁿ + vⁿΔt (KIS25 §5), or trapezoid "
                    "xⁿ⁺¹ = xⁿ + ½(vⁿ + vⁿ⁺¹)Δt (I02's time-centred ẋ; with the half-step states a sound mode "
                    "of frequency ω keeps its amplitude, where euler amplifies it by √(1 + (ωΔt)²/2) per "
                    "step; scene sound1d)",

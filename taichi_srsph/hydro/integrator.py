@@ -21,7 +21,8 @@ class Integrator:
 
         * ``drift=euler`` (KIS25 §5): xᵢ += vᵢⁿ Δt;
         * ``drift=trapezoid``: xᵢ += ½(vᵢⁿ + vᵢⁿ⁺¹) Δt, with vⁿ⁺¹ = v(Sⁿ⁺¹, eⁿ⁺¹) (the per-baryon
-          S and e fix v without N, :mod:`taichi_srsph.con2prim`): I02's time-centred ẋ.
+          S and e fix v without N, :mod:`taichi_srsph.con2prim`): I02's time-centred ẋ;
+        * ``scheme=standard`` (forces of tⁿ): xᵢ += vᵢⁿ⁺¹ Δt, kick then drift (leapfrog).
 
         With the half-step states the forces are centred at tⁿ⁺½.  For one sound mode of
         frequency ω (z = ωΔt), ξ̈ = −ω²ξ with the force taken at ξⁿ + ½Δt vⁿ, the Euler drift
@@ -36,7 +37,13 @@ class Integrator:
                 self.s.e[i] += dtr * self.s.de[i] / self.s.nu[i]
             if self.s.kind[i] != GHOST:
                 u = self.s.vel[i]
-                if ti.static(self.num.drift == "trapezoid"):
+                if ti.static(self.num.scheme == "standard"):
+                    if self.s.kind[i] == FLUID:  # kick, then drift with vⁿ⁺¹ (leapfrog)
+                        S = self.s.S[i]
+                        _, _, vfac, _, _, _ = con2prim.primitives(S.dot(S), self.s.e[i], self.s.N[i], self.gamma_ad)
+                        u = vfac * S
+                        self.s.vel[i] = u
+                elif ti.static(self.num.drift == "trapezoid"):
                     if self.s.kind[i] == FLUID:
                         S = self.s.S[i]
                         _, _, vfac, _, _, _ = con2prim.primitives(S.dot(S), self.s.e[i], self.s.N[i], self.gamma_ad)

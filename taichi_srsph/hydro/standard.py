@@ -8,22 +8,27 @@ and energy sums of :mod:`.forces` and their exact antisymmetry are unchanged:
 with j the left and i the right member along e = r_ij/|r_ij|, uₐ = vₐ·e, and
 
     P*    = ½(Pᵢ + Pⱼ) + Π,
-    (Pv)* = ½(Pᵢuⱼ + Pⱼuᵢ) + Π ū + Q,          ū = ½(uᵢ + uⱼ).
+    (Pv)* = ½(Pᵢuⱼ + Pⱼuᵢ) + Ω + Q.
 
 The cross form ½(Pᵢuⱼ + Pⱼuᵢ) makes the pressure work on each particle its own pressure:
-(Pv)* − uᵢP* = ½Pᵢ(uⱼ − uᵢ) without dissipation, as in the thermal-energy equation of standard
-SPH.  Both members read the same P* and (Pv)*, so Σν**S** and Σνe are conserved to round-off.
+(Pv)* − uᵢP* = ½Pᵢ(uⱼ − uᵢ) without dissipation, as in the energy equation of standard SPH.
+Both members read the same P* and (Pv)*, so Σν**S** and Σνe are conserved to round-off.
 
-* **Viscosity** (Chow & Monaghan 1997; Rosswog 2010 eq. 60–63), on approaching pairs only
-  (uᵢ < uⱼ): Π = ½ α v_sig N̄ (S*ⱼ − S*ᵢ), with S*ₐ = γ*ₐ Hₐ uₐ the momentum per baryon along e
-  and its line-of-sight Lorentz factor γ*ₐ = (1 − uₐ²)^{-1/2}, N̄ = ½(Nᵢ + Nⱼ), and the signal
-  speed v_sig = max over both particles of |λ±|, the SR characteristic speeds along e.  Its
-  work is taken at the pair's mean velocity (Π ū), so that the heat it deposits, Π(uⱼ − uᵢ)/2
-  on each member, is never negative.
+* **Viscosity** (Chow & Monaghan 1997; Rosswog 2010), on approaching pairs only (uᵢ < uⱼ): the
+  dissipative part of a local Lax–Friedrichs flux along e, Π = ½ α v_sig N̄ (S*ⱼ − S*ᵢ) and
+  Ω = ½ α v_sig N̄ (ε*ⱼ − ε*ᵢ), with S*ₐ = γ*ₐHₐuₐ and ε*ₐ = γ*ₐHₐ − Pₐ/(γ*ₐnₐ) the momentum and the
+  canonical energy per baryon with the line-of-sight Lorentz factor γ*ₐ = (1 − uₐ²)^{-1/2},
+  N̄ = ½(Nᵢ + Nⱼ), and the signal speed v_sig = max over both particles of |λ±|, the SR
+  characteristic speeds along e.  ε* holds the thermal energy, so approaching pairs also
+  exchange heat.
 * **Conductivity** (Price 2008 in SR form; ``av_cond`` = α_u, 0 = none): Q = ½ α_u v_u N̄
   (εⱼ − εᵢ), the heat flux from the hotter to the colder member, with ε = H − 1 − P/n the thermal
   energy per baryon and the pressure-jump signal speed v_u = min(1, (|Pᵢ − Pⱼ| / w̄)^{1/2}),
-  w̄ = ½(nᵢHᵢ + nⱼHⱼ); it acts on the energy alone.
+  w̄ = ½(nᵢHᵢ + nⱼHⱼ); it acts on the energy alone, on every pair.
+
+The forces are those of tⁿ, so the positions move with vⁿ⁺¹ (kick, then drift; the leapfrog of
+standard SPH codes, :mod:`.integrator`): a sound mode keeps its amplitude, where the trapezoid
+drift of the Godunov scheme (made for forces centred at tⁿ⁺½) would amplify it.
 
 MUSCL states, the half-step predictor, the monotonicity switch and Balsara dissipation belong to
 the Godunov scheme and do not apply here.
@@ -63,11 +68,12 @@ class StandardPairs:
         if ui < uj:  # approaching
             vsig = ti.max(signal_speed(ui, s.vel[i].norm_sqr(), s.cs[i]),
                           signal_speed(uj, s.vel[j].norm_sqr(), s.cs[j]))
-            si = s.H[i] * ui / ti.sqrt(1.0 - ui * ui)
-            sj = s.H[j] * uj / ti.sqrt(1.0 - uj * uj)
-            visc = 0.5 * self.num.av_alpha * vsig * nbar * (sj - si)
-            p_star += visc
-            pv += visc * 0.5 * (ui + uj)
+            gi = 1.0 / ti.sqrt(1.0 - ui * ui)  # line-of-sight Lorentz factors
+            gj = 1.0 / ti.sqrt(1.0 - uj * uj)
+            p_star += 0.5 * self.num.av_alpha * vsig * nbar * (gj * s.H[j] * uj - gi * s.H[i] * ui)
+            eps_i = gi * s.H[i] - s.p[i] / (gi * s.n[i])
+            eps_j = gj * s.H[j] - s.p[j] / (gj * s.n[j])
+            pv += 0.5 * self.num.av_alpha * vsig * nbar * (eps_j - eps_i)
         if ti.static(self.num.av_cond > 0.0):
             wbar = 0.5 * (s.n[i] * s.H[i] + s.n[j] * s.H[j])
             vu = ti.min(1.0, ti.sqrt(ti.abs(s.p[i] - s.p[j]) / wbar))

@@ -48,7 +48,30 @@ def test_standard_scheme_sod_equal_spacing():
     for side in ("left", "right"):
         e = s["diagnostics"]["plateaus"][side]
         assert e["particles"] >= 15
-        # measured p 0.21 %/0.51 %, v 0.06 %/0.06 % (39 | 79 particles in the windows); 2 % bounds
+        # measured p 0.14 %/0.28 %, v 0.04 %/0.005 % (39 | 80 particles in the windows); 2 % bounds
         # that resolution error (the Godunov scheme is within 1 % at 200 | 25)
         assert e["p_relerr"] <= 0.02, (side, e)
         assert e["vx_relerr"] <= 0.02, (side, e)
+
+
+def test_signal_speed_is_the_relativistic_sum_along_the_line(ti_f64):
+    """Without tangential motion λ± = (vⁿ ± c_s)/(1 ± vⁿc_s); with it, |λ±| < 1."""
+    import taichi as ti
+
+    from taichi_srsph.hydro.standard import signal_speed
+
+    @ti.kernel
+    def speeds(vn: ti.types.ndarray(), v2: ti.types.ndarray(), c: ti.types.ndarray(), out: ti.types.ndarray()):
+        for k in range(vn.shape[0]):
+            out[k] = signal_speed(vn[k], v2[k], c[k])
+
+    rng = np.random.default_rng(1)
+    vn = rng.uniform(-0.99, 0.99, 200)
+    c = rng.uniform(0.01, 0.57, 200)
+    out = np.zeros(200)
+    speeds(vn, vn * vn, c, out)
+    exact = np.maximum(np.abs((vn + c) / (1 + vn * c)), np.abs((vn - c) / (1 - vn * c)))
+    assert np.max(np.abs(out - exact)) <= 1e-14
+    vt = rng.uniform(0, 1, 200) * np.sqrt(1 - vn ** 2) * 0.999
+    speeds(vn, vn * vn + vt * vt, c, out)
+    assert np.all(out < 1.0) and np.all(out > 0.0)
