@@ -3,7 +3,7 @@ scene of the paper run with the standard scheme.
 
     python tools/standard_sph.py contact   # Sod's contact: the pressure blip, equal ν and equal spacing
     python tools/standard_sph.py shocks    # blast and strong_blast: shock position, overshoot, noise
-    python tools/standard_sph.py khi       # khi2d (5000 particles, t = 1.5) mode amplitude: Godunov,
+    python tools/standard_sph.py khi       # khi2d (5000 particles, seed 0.0025, t = 1.5): Godunov,
                                            # standard, standard + conductivity
     python tools/standard_sph.py scenes    # scheme=standard on every scene of the paper (the studies'
                                            # rows and ultra_shock, tangential, sod2d at their defaults)
@@ -211,16 +211,19 @@ def _figure_shocks(rows, path):
 # ---- Kelvin–Helmholtz -----------------------------------------------------------------------------
 KHI_VARIANTS = {"godunov": {}, "standard": {"scheme": "standard"},
                 "standard + conductivity": {"scheme": "standard", "av_cond": 1.0}}
+#: a seed 10× below the scene's, so that the mode grows linearly through the fit window
+#: (1.5 τ ≤ t ≤ the sound crossing, amplitude < shear/8) before it saturates
+KHI_SEED = 0.0025
 
 
 def khi(args):
     rows = Rows.load(args.out or ROOT / "docs/results/standard_khi.json")
     particles = args.particles or 5000
     for variant, extra in KHI_VARIANTS.items():
-        label = f"khi2d particles={particles} t_end={args.t_end} {variant}"
+        label = f"khi2d particles={particles} amplitude={KHI_SEED} t_end={args.t_end} {variant}"
         if label in rows:
             continue
-        r, wall = _run("khi2d", {"particles": particles, "t_end": args.t_end, **extra})
+        r, wall = _run("khi2d", {"particles": particles, "amplitude": KHI_SEED, "t_end": args.t_end, **extra})
         s = r.summary
         d = s["diagnostics"]
         rows.put({"key": label, "variant": variant, "particles": s["particles"], "status": s["status"],
