@@ -92,15 +92,18 @@ def contact(args):
             if label not in rows:
                 rows.put({"case": case, "scheme": scheme, **contact_row(label, {**base, **extra})})
                 _say(rows.get(label), "blip_abs")
-    print("| case | scheme | particles | largest (P − P*)/P* near the contact | width with |ΔP| > 1 % | L1(P) |")
-    print("|---|---|---|---|---|---|")
+    print("| case | scheme | particles | largest (P − P*)/P* near the contact | width with |ΔP| > 1 % | "
+          "rms (P − P*)/P* over the star region | L1(P) |")
+    print("|---|---|---|---|---|---|---|")
     for r in rows.values():
         if r["status"] != "completed":
             print(f"| {r['case']} | {r['scheme']} | {r['particles']} | {r['status']} at t = {r['time']:.4g} after "
-                  f"{r['steps']} steps: {r['message']} | | |")
+                  f"{r['steps']} steps: {r['message']} | | | |")
             continue
+        rms = np.sqrt(np.mean((np.array(r["profile"]["p"]) / r["p_star"] - 1.0) ** 2))
         print(f"| {r['case']} | {r['scheme']} | {r['particles']} | {100 * r['blip']:+.2f} % | "
-              f"{r['blip_width']:.4f} ({r['particles_off_1pc']} particles) | {r['l1']['p']:.2e} |")
+              f"{r['blip_width']:.4f} ({r['particles_off_1pc']} particles) | {100 * rms:.2f} % | "
+              f"{r['l1']['p']:.2e} |")
     _figure_contact(rows, ROOT / "docs/figures/standard_contact.png")
 
 
