@@ -29,9 +29,11 @@ ROOT = Path(__file__).resolve().parent.parent
 SCHEMES = {"godunov": {}, "standard": {"scheme": "standard"}}
 
 
-def _run(scene: str, over: dict):
+def _run(scene: str, over: dict, frames: int | None = 2):
+    """One run; ``frames`` output times (2: none inside the run, so Δt is never shortened to land
+    on one; None: the scene's default, whose time series the khi2d growth fit needs)."""
     t0 = time.time()
-    r = runner.run_scene(scene, {"frames": 2, **over}, quiet=True)
+    r = runner.run_scene(scene, {**({"frames": frames} if frames else {}), **over}, quiet=True)
     return r, time.time() - t0
 
 
@@ -226,7 +228,8 @@ def khi(args):
         label = f"khi2d particles={particles} amplitude={KHI_SEED} t_end={args.t_end} {variant}"
         if label in rows:
             continue
-        r, wall = _run("khi2d", {"particles": particles, "amplitude": KHI_SEED, "t_end": args.t_end, **extra})
+        r, wall = _run("khi2d", {"particles": particles, "amplitude": KHI_SEED, "t_end": args.t_end, **extra},
+                       frames=None)
         s = r.summary
         d = s["diagnostics"]
         rows.put({"key": label, "variant": variant, "particles": s["particles"], "status": s["status"],
