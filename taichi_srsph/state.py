@@ -24,15 +24,13 @@ SMALL = 1 << 14
 
 
 def padded(n: int) -> int:
-    """Slots to allocate for ``n``: the next power of two up to 2¹⁴ (a few MB at most), above that
-    the smallest m·2ᵏ ≥ n with 8 ≤ m ≤ 15 (at most 12.5 % more).  Runs of nearby sizes then have
-    fields of equal shapes, and Taichi's offline cache, whose key includes the shapes of the
-    fields a kernel touches, serves them the same compiled kernels."""
+    """Slots to allocate for ``n``: the next power of two up to :data:`SMALL` (a few MB at most),
+    ``n`` itself above it.  Small runs of nearby sizes then have fields of equal shapes, and
+    Taichi's offline cache, whose key includes the shapes of the fields a kernel touches, serves
+    them the same compiled kernels; a large run pays no padding (a rerun of the same size still
+    finds its kernels)."""
     n = max(int(n), 1)
-    if n <= SMALL:
-        return 1 << (n - 1).bit_length()
-    step = 1 << (n.bit_length() - 4)
-    return -(-n // step) * step
+    return 1 << (n - 1).bit_length() if n <= SMALL else n
 
 #: persistent per-particle fields (name → "scalar" | "pos" | "vel" | "int")
 CARRIED = {
