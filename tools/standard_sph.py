@@ -238,12 +238,18 @@ def khi(args):
                   "energy_drift": s.get("energy_drift"),
                   "amplitude": [[q["t"], q["amplitude"]] for q in d.get("series", [])]})
         _say(rows.get(label), "tau_measured")
-    print("| particles | variant | τ measured (linear theory) | fit window | steps |")
-    print("|---|---|---|---|---|")
+    print("| particles | variant | τ of the scene's fit (linear theory) | e-folding rate 1/τ over the fit window | "
+          "amplitude at the window's start → end | steps |")
+    print("|---|---|---|---|---|---|")
     for r in rows.values():
-        tau = "–" if r["tau_measured"] is None else f"{r['tau_measured']:.3f}"
-        print(f"| {r['particles']} | {r['variant']} | {tau} ({r['tau_theory']:.3f}) | {r['fit_window']} | "
-              f"{r['steps']} |")
+        tau = "none (no growth)" if r["tau_measured"] is None else f"{r['tau_measured']:.3f}"
+        a = np.array(r["amplitude"])
+        lo, hi = r["fit_window"] or (a[0, 0], a[-1, 0])
+        w = (a[:, 0] >= lo) & (a[:, 0] <= hi)
+        rate = np.polyfit(a[w, 0], np.log(a[w, 1]), 1)[0]  # least squares ln A = rate t + c
+        print(f"| {r['particles']} | {r['variant']} | {tau} ({r['tau_theory']:.3f}) | {rate:+.3f} "
+              f"(theory {1 / r['tau_theory']:+.3f}) | {a[w, 1][0]:.2e} → {a[w, 1][-1]:.2e} "
+              f"(t = {lo:.2f} → {hi:.2f}) | {r['steps']} |")
     _figure_khi(rows, ROOT / "docs/figures/standard_khi.png")
 
 
