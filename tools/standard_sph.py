@@ -109,10 +109,21 @@ def contact(args):
     _figure_contact(rows, ROOT / "docs/figures/standard_contact.png")
 
 
-def _figure_contact(rows, path):
+def _pyplot():
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    return plt
+
+
+def _save(fig, path):
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    print(f"figure: {path}", file=sys.stderr)
+
+
+def _figure_contact(rows, path):
+    plt = _pyplot()
     cases = sorted({r["case"] for r in rows.values()})
     fig, axes = plt.subplots(1, len(cases), figsize=(6 * len(cases), 4), squeeze=False)
     for ax, case in zip(axes[0], cases):
@@ -126,9 +137,7 @@ def _figure_contact(rows, path):
         ax.set_xlabel("x / t")
         ax.set_ylabel("P / P* (exact)")
         ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    print(f"figure: {path}", file=sys.stderr)
+    _save(fig, path)
 
 
 # ---- shocks ---------------------------------------------------------------------------------------
@@ -194,9 +203,7 @@ def _pc(x):
 
 
 def _figure_shocks(rows, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = _pyplot()
     fig, axes = plt.subplots(1, len(SHOCK_CASES), figsize=(6 * len(SHOCK_CASES), 4), squeeze=False)
     for ax, scene in zip(axes[0], SHOCK_CASES):
         for r in rows.values():
@@ -208,9 +215,7 @@ def _figure_shocks(rows, path):
         ax.set_xlabel("x / t")
         ax.set_ylabel("n / n_R* (exact)")
         ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    print(f"figure: {path}", file=sys.stderr)
+    _save(fig, path)
 
 
 # ---- Kelvin–Helmholtz -----------------------------------------------------------------------------
@@ -254,9 +259,7 @@ def khi(args):
 
 
 def _figure_khi(rows, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = _pyplot()
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
     tau = None
     for r in rows.values():
@@ -272,9 +275,7 @@ def _figure_khi(rows, path):
     ax.set_ylabel("mode amplitude of v_y")
     ax.set_title("khi2d")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    print(f"figure: {path}", file=sys.stderr)
+    _save(fig, path)
 
 
 # ---- every scene of the paper ---------------------------------------------------------------------

@@ -1,27 +1,15 @@
 """``scheme=standard``: standard SR SPH (pair means + signal-velocity artificial viscosity, optional
 artificial conductivity) on the Godunov scheme's pair geometry: exact conservation, a Sod tube
 against the exact solution, and the dissipation terms' signs."""
-import math
-
 import numpy as np
 import pytest
+from test_sph import _blob  # the isolated gas column with free edges and a pressure bump
 
 from taichi_srsph import runner
 from taichi_srsph.config import Numerics
-from taichi_srsph.simulation import Setup, Simulation
-from taichi_srsph.state import FLUID
+from taichi_srsph.simulation import Simulation
 
 GAMMA = 5.0 / 3.0
-
-
-def _blob(m=200, v_bulk=0.3):
-    """Isolated gas column with free vacuum edges and a Gaussian pressure bump moving at v_bulk."""
-    dx = 1.0 / m
-    x = (np.arange(m) + 0.5) * dx
-    p = 0.1 + np.exp(-((x - 0.5) / 0.08) ** 2)
-    lab = 1.0 / math.sqrt(1.0 - v_bulk ** 2)
-    return Setup(dim=1, vdim=1, x=x[:, None], vel=np.full((m, 1), v_bulk), p=p, nu=np.full(m, lab * dx),
-                 kind=np.full(m, FLUID, np.int32), h0=np.full(m, dx), box=((0.0, 1.0),))
 
 
 @pytest.mark.parametrize("cond", [0.0, 1.0], ids=["viscosity", "viscosity+conductivity"])
