@@ -92,3 +92,40 @@ def test_auto_runs_on_cpu_when_the_only_vulkan_device_is_emulated():
         pytest.skip("this machine has a real GPU")
     assert backend.resolve_arch("auto") == "cpu"
     assert backend.select("auto", "f64").arch == "cpu"
+
+
+def test_padded_allocations():
+    """Powers of two up to 2¹⁴ slots, exact above (no padding cost for large runs)."""
+    from taichi_srsph.state import SMALL, padded
+
+    assert [padded(n) for n in (1, 2, 3, 273, 498, 512, 513, SMALL)] == [1, 2, 4, 512, 512, 512, 1024, SMALL]
+    assert padded(SMALL + 1) == SMALL + 1 and padded(10 ** 6) == 10 ** 6
+
+
+_RUNS = """
+import sys
+from taichi_srsph import runner
+for n in sys.argv[1:]:  # sizes of one shape class: 40 and 48 → 69 and 78 slots, both padded to 128
+    runner.run_scene("sod", {"n_left": int(n), "t_end": 0.005, "frames": 2}, quiet=True)
+"""
+
+
+def test_a_second_run_in_one_process_reuses_the_compiled_kernels(tmp_path):
+    """Each run starts a fresh Taichi program, so a second run of the same shape class in one
+    process finds the first one's kernels in the offline cache instead of compiling its own: the
+    cache of a process that ran twice holds as many kernels as that of a process that ran once."""
+    import os
+    import subprocess
+    import sys
+
+    script = tmp_path / "runs.py"
+    script.write_text(_RUNS)
+    counts = []
+    for sizes in (["40"], ["40", "48"]):
+        cache = tmp_path / f"cache{len(sizes)}"
+        env = {**os.environ, "TI_OFFLINE_CACHE_FILE_PATH": str(cache), "TI_SKIP_VERSION_CHECK": "ON"}
+        r = subprocess.run([sys.executable, str(script), *sizes], capture_output=True, text=True, env=env,
+                           timeout=300)
+        assert r.returncode == 0, r.stderr[-2000:]
+        counts.append(len(os.listdir(cache)))
+    assert counts[0] > 10 and counts[1] == counts[0], counts
