@@ -93,8 +93,8 @@ def parse_value(value: Any, kind: type) -> Any:
 NUMERICS = {
     "scheme": Param("godunov", str, "pair terms: godunov (a Riemann problem per pair, KIS25) or standard "
                     "(standard SR SPH: the pair means plus signal-velocity artificial viscosity, Chow & Monaghan "
-                    "1997 / Rosswog 2010; riemann, recon, halfstep, predictor, switch and dissipation do not "
-                    "apply)", choices=("godunov", "standard")),
+                    "1997 / Rosswog 2010, positions by leapfrog; riemann, recon, halfstep, predictor, switch, "
+                    "dissipation and drift do not apply)", choices=("godunov", "standard")),
     "av_alpha": Param(1.0, float, "scheme=standard: artificial-viscosity coefficient α (K = α/2 of Chow & "
                       "Monaghan 1997)", lo=0.0),
     "av_cond": Param(0.0, float, "scheme=standard: artificial-conductivity coefficient α_u (Price 2008; 0 = "
