@@ -3,19 +3,21 @@ scene of the paper run with the standard scheme.
 
     python tools/standard_sph.py contact   # Sod's contact: the pressure blip, equal ν and equal spacing
     python tools/standard_sph.py shocks    # blast and strong_blast: shock position, overshoot, noise
-    python tools/standard_sph.py khi       # khi2d (5000 particles, seed 0.0025, t = 1.5): Godunov,
+    python tools/standard_sph.py khi       # khi2d (5000 and 20000 particles, seed 0.0025, t = 1.5): Godunov,
                                            # standard, standard + conductivity
     python tools/standard_sph.py scenes    # scheme=standard on every scene of the paper (the studies'
                                            # rows and ultra_shock, tangential, sod2d at their defaults)
 
 Each study writes ``docs/results/standard_<study>.json`` (rows; a study run again skips the rows
-it holds and resumes) and ``docs/figures/standard_<study>.png``, and prints a Markdown table.
-``--particles`` (contact, shocks: scale the paper's counts; khi: the count) makes a quick run;
+it holds and resumes) and ``docs/figures/standard_<study>.png`` (scenes: no figure), and prints a
+Markdown table.
+``--particles`` (contact, shocks: scale the paper's counts; khi: one count) makes a quick run;
 the docs' tables are at the defaults.  Runs are in-process, one ``ti.init`` each.
 """
 from __future__ import annotations
 
 import argparse
+import itertools
 import sys
 import time
 from pathlib import Path
@@ -224,12 +226,13 @@ KHI_VARIANTS = {"godunov": {}, "standard": {"scheme": "standard"},
 #: a seed 10× below the scene's, so that the mode grows linearly through the fit window
 #: (1.5 τ ≤ t ≤ the sound crossing, amplitude < shear/8) before it saturates
 KHI_SEED = 0.0025
+KHI_COUNTS = (5000, 20000)
 
 
 def khi(args):
     rows = Rows.load(args.out or ROOT / "docs/results/standard_khi.json")
-    particles = args.particles or 5000
-    for variant, extra in KHI_VARIANTS.items():
+    for particles, (variant, extra) in itertools.product([args.particles] if args.particles else KHI_COUNTS,
+                                                         KHI_VARIANTS.items()):
         label = f"khi2d particles={particles} amplitude={KHI_SEED} t_end={args.t_end} {variant}"
         if label in rows:
             continue
