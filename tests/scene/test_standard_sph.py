@@ -1,6 +1,6 @@
 """``scheme=standard``: standard SR SPH (pair means + signal-velocity artificial viscosity, optional
 artificial conductivity) on the Godunov scheme's pair geometry: exact conservation, a Sod tube
-against the exact solution, and the dissipation terms' signs."""
+against the exact solution, and the viscosity's signal speed."""
 import numpy as np
 import pytest
 from test_sph import _blob  # the isolated gas column with free edges and a pressure bump
