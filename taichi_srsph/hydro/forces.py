@@ -43,7 +43,7 @@ class PairForces:
         self.gamma_ad = float(gamma_ad)
         self.solver = solver  # a ti.func with the registry's pair signature
         self.recon = reconstruction
-        self.standard = StandardPairs(state, numerics)  # scheme=standard
+        self.standard = StandardPairs(state, numerics, gamma_ad)  # scheme=standard
         self.red_i = ti.field(ti.i32, shape=())
         self.npair = ti.field(ti.i32, shape=state.capacity)
         # pair offsets: 64-bit where the device has it (the pair count passes 2³¹ near 10⁷

@@ -37,17 +37,14 @@ class Integrator:
                 self.s.e[i] += dtr * self.s.de[i] / self.s.nu[i]
             if self.s.kind[i] != GHOST:
                 u = self.s.vel[i]
-                if ti.static(self.num.scheme == "standard"):
-                    if self.s.kind[i] == FLUID:  # kick, then drift with vⁿ⁺¹ (leapfrog)
-                        S = self.s.S[i]
-                        _, _, vfac, _, _, _ = con2prim.primitives(S.dot(S), self.s.e[i], self.s.N[i], self.gamma_ad)
-                        u = vfac * S
-                        self.s.vel[i] = u
-                elif ti.static(self.num.drift == "trapezoid"):
+                if ti.static(self.num.scheme == "standard" or self.num.drift == "trapezoid"):
                     if self.s.kind[i] == FLUID:
                         S = self.s.S[i]
                         _, _, vfac, _, _, _ = con2prim.primitives(S.dot(S), self.s.e[i], self.s.N[i], self.gamma_ad)
-                        u = 0.5 * (u + vfac * S)
+                        if ti.static(self.num.scheme == "standard"):
+                            u = vfac * S  # kick, then drift with vⁿ⁺¹ (leapfrog)
+                        else:
+                            u = 0.5 * (u + vfac * S)
                         # until the next primitive recovery vel holds the velocity the particle
                         # moved with (the walls' crossing test reconstructs xⁿ from it)
                         self.s.vel[i] = u

@@ -22,9 +22,10 @@ Both members read the same P* and (Pv)*, so Σν**S** and Σνe are conserved to
   characteristic speeds along e.  ε* holds the thermal energy, so approaching pairs also
   exchange heat.
 * **Conductivity** (Price 2008 in SR form; ``av_cond`` = α_u, 0 = none): Q = ½ α_u v_u N̄
-  (εⱼ − εᵢ), the heat flux from the hotter to the colder member, with ε = H − 1 − P/n the thermal
-  energy per baryon and the pressure-jump signal speed v_u = min(1, (|Pᵢ − Pⱼ| / w̄)^{1/2}),
-  w̄ = ½(nᵢHᵢ + nⱼHⱼ); it acts on the energy alone, on every pair.
+  (εⱼ − εᵢ), the heat flux from the hotter to the colder member, with ε = (H − 1)/Γ the thermal
+  energy per baryon (:func:`taichi_srsph.eos.internal_energy`) and the pressure-jump signal speed
+  v_u = min(1, (|Pᵢ − Pⱼ| / w̄)^{1/2}), w̄ = ½(nᵢHᵢ + nⱼHⱼ); it acts on the energy alone, on every
+  pair.
 
 The forces are those of tⁿ, so the positions move with vⁿ⁺¹ (kick, then drift; the leapfrog of
 standard SPH codes, :mod:`.integrator`): a sound mode keeps its amplitude, where the trapezoid
@@ -34,6 +35,8 @@ MUSCL states, the half-step predictor, the monotonicity switch and Balsara dissi
 the Godunov scheme and do not apply here.
 """
 import taichi as ti
+
+from .. import eos
 
 
 @ti.func
@@ -52,8 +55,9 @@ def signal_speed(vn, v2, c):
 
 @ti.data_oriented
 class StandardPairs:
-    def __init__(self, state, numerics):
+    def __init__(self, state, numerics, gamma_ad: float):
         self.s, self.num = state, numerics
+        self.gamma_ad = float(gamma_ad)
 
     @ti.func
     def terms(self, i, j, ev):
@@ -77,9 +81,8 @@ class StandardPairs:
         if ti.static(self.num.av_cond > 0.0):
             wbar = 0.5 * (s.n[i] * s.H[i] + s.n[j] * s.H[j])
             vu = ti.min(1.0, ti.sqrt(ti.abs(s.p[i] - s.p[j]) / wbar))
-            eps_i = s.H[i] - 1.0 - s.p[i] / s.n[i]
-            eps_j = s.H[j] - 1.0 - s.p[j] / s.n[j]
-            pv += 0.5 * self.num.av_cond * vu * nbar * (eps_j - eps_i)
+            pv += 0.5 * self.num.av_cond * vu * nbar * (eos.internal_energy(s.H[j], self.gamma_ad)
+                                                        - eos.internal_energy(s.H[i], self.gamma_ad))
         v_star = 0.0
         if p_star > 0.0:
             v_star = pv / p_star
