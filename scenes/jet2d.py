@@ -127,7 +127,9 @@ def _flux_average(a, p, sel):
 
 
 def _in_aperture(a, p):
-    return np.abs(a["x"][:, 1]) < 0.5 * p["aperture"]
+    """Inside the opening's cross-section: |y| < aperture/2 (and |z| < aperture/2 in 3D: the
+    square opening of jet3d)."""
+    return np.all(np.abs(a["x"][:, 1:]) < 0.5 * p["aperture"], axis=1)
 
 
 def _plane(a, p, plane):
@@ -176,8 +178,8 @@ def _stagnation(a, p):
     """Median γH/H₀ of the reservoir gas a ≤ r ≤ 2a from the opening (a = aperture): the
     stagnation state that feeds the nozzle, which sags while the 2D rarefaction drains the
     reservoir (unsteady Bernoulli: d(γH)/dt = ∂ₜP/N < 0 there)."""
-    x, y = a["x"][:, 0], a["x"][:, 1]
-    r = np.hypot(x, y)
+    x = a["x"][:, 0]
+    r = np.hypot(x, np.linalg.norm(a["x"][:, 1:], axis=1))
     sel = (x < 0.0) & (r >= p["aperture"]) & (r <= 2.0 * p["aperture"])
     if not sel.any():
         return None
@@ -185,8 +187,8 @@ def _stagnation(a, p):
 
 
 def _axis(a, p):
-    """Particles on the jet axis (|y| < aperture/4) beyond the opening."""
-    return (np.abs(a["x"][:, 1]) < 0.25 * p["aperture"]) & (a["x"][:, 0] > p["wall"])
+    """Particles on the jet axis (|y| < aperture/4, and |z| in 3D) beyond the opening."""
+    return np.all(np.abs(a["x"][:, 1:]) < 0.25 * p["aperture"], axis=1) & (a["x"][:, 0] > p["wall"])
 
 
 def _axis_profile(a, p, bins=12, sel=None):
@@ -235,7 +237,9 @@ def _ejecta(a, p):
         return {"baryon_fraction_out": 0.0}
     lor, nu = a["lorentz"][out_sel], a["nu"][out_sel]
     res = {"baryon_fraction_out": float(nu.sum() / a["nu"].sum()), "max_lorentz": float(lor.max()),
-           "particles_out": int(out_sel.sum())}
+           "particles_out": int(out_sel.sum()),
+           # the share of the conserved energy Σνe that has left through the opening
+           "energy_fraction_out": float(np.sum(nu * a["e"][out_sel]) / np.sum(a["nu"] * a["e"]))}
     for f in (1e-1, 1e-2, 1e-3):
         res[f"lorentz_fastest_{f:g}"] = diagnostics.lorentz_at_fraction(lor, nu, f)
     return res

@@ -139,8 +139,8 @@ def flat_parameters(plan) -> dict:
 
 class TimeSeries(Handler):
     """The scene's time series (one ``scene.sample`` row per movie frame time) and, when a movie
-    is written, its frames (2D: splatted on the device; 1D: profile panels against the exact
-    solution)."""
+    is written, its frames (2D: splatted on the device; 3D: a slice and a projection side by
+    side; 1D: profile panels against the exact solution)."""
 
     def __init__(self, plan, sim, t_end: float):
         self.plan, self.sim, self.t_end = plan, sim, t_end
@@ -186,10 +186,10 @@ class TimeSeries(Handler):
         if plan.scene.sample is None:  # else sample() has just refreshed the primitives
             sim.finish_primitives()
         w, h = plan.params["movie_width"], plan.params["movie_height"]
-        if sim.dim == 2:
+        if sim.dim >= 2:
             if self._renderer is None:
                 spec = render.frame_spec(plan.scene.movie, plan.params["movie_field"])
-                self._frames2d = render.SimulationFrames(sim, sim.box, w, h)
+                self._frames2d = render.SimulationFrames(sim, sim.box, w, h, slice_z=plan.params.get("slice_z", 0.0))
                 self._renderer, self._field = self._frames2d.renderer(spec), spec["field"]
             img = self._frames2d.frame(self._renderer, self._field, t)
         else:

@@ -195,10 +195,12 @@ class Renderer:
                 ti.atomic_max(self._mm[1], v)
 
     @ti.func
-    def _particle(self, pos, val, radius, i, x0, y1, inv_dx, inv_dy, t0, inv_span):
+    def _particle(self, pos, val, radius, weight: ti.template(), weighted: ti.template(), i, x0, y1, inv_dx,
+                  inv_dy, t0, inv_span):
         """Footprint of particle i: (drawn, colour coordinate t, centre column and row in
         fractional pixels, 1/σ per axis in pixels, first and last row, first and last column of
-        the bounding box of its circular support)."""
+        the bounding box of its circular support, peak amplitude in FIXED_ONE units: FIXED_ONE,
+        times ``weight[i]`` when ``weighted``)."""
         f32 = ti.f32
         s2 = ti.static(self.support ** 2)
         max_rad = ti.static(self.max_radius_px)
@@ -224,11 +226,16 @@ class Renderer:
         c0 = ti.max(ti.ceil(pc - half_c), f32(0.0))
         c1 = ti.min(ti.floor(pc + half_c), f32(self.width - 1.0))
         ok = ok and r0 <= r1 and c0 <= c1
-        return ok, t, pc, pr, ic, ir, r0, r1, c0, c1
+        amp = f32(FIXED_ONE)
+        if ti.static(weighted):
+            wf = ti.cast(weight[i], f32)
+            ok = ok and _finite(wf) and wf > 0.0
+            amp = amp * wf
+        return ok, t, pc, pr, ic, ir, r0, r1, c0, c1, amp
 
     @ti.kernel
-    def _splat(self, pos: ti.template(), val: ti.template(), radius: ti.template(),
-               count: ti.i32, x0: ti.f32, y1: ti.f32, inv_dx: ti.f32, inv_dy: ti.f32,
+    def _splat(self, pos: ti.template(), val: ti.template(), radius: ti.template(), weight: ti.template(),
+               weighted: ti.template(), count: ti.i32, x0: ti.f32, y1: ti.f32, inv_dx: ti.f32, inv_dy: ti.f32,
                t0: ti.f32, inv_span: ti.f32):
         """Scatter: one thread per particle, its rows and columns in loops."""
         for r, c in ti.ndrange(self.height, self.width):
@@ -237,8 +244,8 @@ class Renderer:
         s2 = ti.static(self.support ** 2)
         max_rad = ti.static(self.max_radius_px)
         for i in range(count):
-            ok, t, pc, pr, ic, ir, r0, r1, _, _ = self._particle(pos, val, radius, i, x0, y1, inv_dx, inv_dy,
-                                                                 t0, inv_span)
+            ok, t, pc, pr, ic, ir, r0, r1, _, _, amp = self._particle(pos, val, radius, weight, weighted, i, x0,
+                                                                       y1, inv_dx, inv_dy, t0, inv_span)
             if ok:
                 b = ti.exp(-f32(2.0) * ic * ic)
                 for row in range(ti.cast(r0, ti.i32), ti.cast(r1, ti.i32) + 1):
@@ -254,7 +261,7 @@ class Renderer:
                             qc = (col0 - pc) * ic
                             # Gaussian along the row by recurrence: g_{k+1} = g_k a_k,
                             # a_{k+1} = a_k b (two multiplications per pixel, no exp)
-                            g = FIXED_ONE * ti.exp(-(qc * qc + qr * qr))
+                            g = amp * ti.exp(-(qc * qc + qr * qr))
                             a = ti.exp(-ic * (f32(2.0) * qc + ic))
                             for col in range(col0, ti.cast(c1, ti.i32) + 1):
                                 self._deposit(row, col, g, g * t)
@@ -262,20 +269,21 @@ class Renderer:
                                 a *= b
 
     @ti.kernel
-    def _count_pixels(self, pos: ti.template(), val: ti.template(), radius: ti.template(), count: ti.i32,
-                      x0: ti.f32, y1: ti.f32, inv_dx: ti.f32, inv_dy: ti.f32, t0: ti.f32, inv_span: ti.f32):
+    def _count_pixels(self, pos: ti.template(), val: ti.template(), radius: ti.template(), weight: ti.template(),
+                      weighted: ti.template(), count: ti.i32, x0: ti.f32, y1: ti.f32, inv_dx: ti.f32,
+                      inv_dy: ti.f32, t0: ti.f32, inv_span: ti.f32):
         for i in range(count):
-            ok, t, pc, pr, ic, ir, r0, r1, c0, c1 = self._particle(pos, val, radius, i, x0, y1, inv_dx, inv_dy,
-                                                                   t0, inv_span)
+            ok, t, pc, pr, ic, ir, r0, r1, c0, c1, _ = self._particle(pos, val, radius, weight, weighted, i, x0,
+                                                                      y1, inv_dx, inv_dy, t0, inv_span)
             n = 0
             if ok:
                 n = (ti.cast(r1 - r0, ti.i32) + 1) * (ti.cast(c1 - c0, ti.i32) + 1)
             self.npix[i] = n
 
     @ti.kernel
-    def _splat_flat(self, pos: ti.template(), val: ti.template(), radius: ti.template(), count: ti.i32,
-                    total: ti.i32, x0: ti.f32, y1: ti.f32, inv_dx: ti.f32, inv_dy: ti.f32, t0: ti.f32,
-                    inv_span: ti.f32):
+    def _splat_flat(self, pos: ti.template(), val: ti.template(), radius: ti.template(), weight: ti.template(),
+                    weighted: ti.template(), count: ti.i32, total: ti.i32, x0: ti.f32, y1: ti.f32,
+                    inv_dx: ti.f32, inv_dy: ti.f32, t0: ti.f32, inv_span: ti.f32):
         """The same sums, one thread per (particle, pixel of its bounding box): particle i owns
         the entries ``pix0[i] … pix0[i+1]−1`` (a scan of the box sizes), found by bisection.
         Each thread deposits once, with no loop around its atomic add (Mesa's lavapipe drops
@@ -291,8 +299,8 @@ class Renderer:
                     lo = mid
                 else:
                     hi = mid
-            ok, t, pc, pr, ic, ir, r0, r1, c0, c1 = self._particle(pos, val, radius, lo, x0, y1, inv_dx,
-                                                                   inv_dy, t0, inv_span)
+            ok, t, pc, pr, ic, ir, r0, r1, c0, c1, amp = self._particle(pos, val, radius, weight, weighted, lo,
+                                                                        x0, y1, inv_dx, inv_dy, t0, inv_span)
             ncol = ti.cast(c1 - c0, ti.i32) + 1
             k = q - self.pix0[lo]
             row = ti.cast(r0, ti.i32) + k // ncol
@@ -301,7 +309,7 @@ class Renderer:
             qc = (col - pc) * ic
             d2 = qr * qr + qc * qc
             if d2 < s2:
-                g = FIXED_ONE * ti.exp(-d2)
+                g = amp * ti.exp(-d2)
                 self._deposit(row, col, g, g * t)
 
     @ti.kernel
@@ -338,10 +346,14 @@ class Renderer:
                 self.vmin, self.vmax = _auto_range(self.vmin, self.vmin, self.log)
         return self.vmin, self.vmax
 
-    def splat(self, pos, val, radius, count: int) -> None:
-        """Accumulate particles ``0..count-1`` into the device buffers (no host transfer)."""
+    def splat(self, pos, val, radius, count: int, weight=None) -> None:
+        """Accumulate particles ``0..count-1`` into the device buffers (no host transfer).
+        ``weight`` (a scalar field, optional) scales each particle's footprint: a slice through
+        3D gas weights each particle by its Gaussian's value at the slice plane."""
         count = int(count)
-        for name, f in (("pos", pos), ("val", val), ("radius", radius)):
+        weighted = weight is not None
+        weight = weight if weighted else val
+        for name, f in (("pos", pos), ("val", val), ("radius", radius), ("weight", weight)):
             if count > f.shape[0]:
                 raise ValueError(f"count={count} exceeds the {name} field size {f.shape[0]}")
         if getattr(pos, "n", 1) < 2:
@@ -352,15 +364,15 @@ class Renderer:
         xmin, xmax, ymin, ymax = self.extent
         args = (xmin, ymax, self.width / (xmax - xmin), self.height / (ymax - ymin), lo, 1.0 / (hi - lo))
         if not self._flat:
-            self._splat(pos, val, radius, count, *args)
+            self._splat(pos, val, radius, weight, weighted, count, *args)
             return
         if self.npix is None or self.npix.shape[0] < count:
             self.npix = ti.field(ti.i32, shape=max(count, 1))
             self.pix0 = ti.field(ti.i32, shape=max(count, 1) + 1)
             self.pix_scan = Scan(max(count, 1))
-        self._count_pixels(pos, val, radius, count, *args)
+        self._count_pixels(pos, val, radius, weight, weighted, count, *args)
         total = self.pix_scan.exclusive(self.npix, self.pix0, count, total=True)
-        self._splat_flat(pos, val, radius, count, total, *args)
+        self._splat_flat(pos, val, radius, weight, weighted, count, total, *args)
 
     def shade(self) -> np.ndarray:
         """Colour the accumulated buffers; returns the ``(H, W, 3)`` uint8 image."""
@@ -368,9 +380,10 @@ class Renderer:
         rgba = self.rgb.to_numpy().view(np.uint8).reshape(self.height, self.width, 4)
         return np.ascontiguousarray(rgba[..., :3])
 
-    def render(self, pos, val, radius, count: int) -> np.ndarray:
-        """Splat and shade one frame: ``pos`` 2-vector field, ``val``/``radius`` scalar fields."""
-        self.splat(pos, val, radius, count)
+    def render(self, pos, val, radius, count: int, weight=None) -> np.ndarray:
+        """Splat and shade one frame: ``pos`` vector field (its first two components are drawn),
+        ``val``/``radius`` (and ``weight``, see :meth:`splat`) scalar fields."""
+        self.splat(pos, val, radius, count, weight)
         return self.shade()
 
     def compose(self, image: np.ndarray, *, time: float, walls=None) -> np.ndarray:
@@ -463,16 +476,10 @@ def compose_frame(image: np.ndarray, *, time: float, label: str, vmin: float, vm
     height, width = image.shape[:2]
     bg = tuple(float(c) for c in background)
     fg = tuple(int(255 * c) for c in _text_colour(bg))
+    if walls:
+        image = _draw_walls(image, walls, extent)
     pil = Image.fromarray(image)
     draw = ImageDraw.Draw(pil)
-    if walls:
-        xmin, xmax, ymin, ymax = (float(v) for v in extent)
-        sx, sy = width / (xmax - xmin), height / (ymax - ymin)
-        lw = max(1, height // 360)
-        for wall in walls:
-            w = np.asarray(wall, dtype=np.float64).reshape(-1, 2)
-            pts = np.column_stack(((w[:, 0] - xmin) * sx - 0.5, (ymax - w[:, 1]) * sy - 0.5))
-            draw.line([tuple(p) for p in pts], fill=(255, 255, 255), width=lw)
     size = max(10, height // 30)
     draw.text((size // 2, size // 3), f"t = {time:.3f}", font=_font(size), fill=fg,
               stroke_width=max(1, size // 10), stroke_fill=tuple(255 - c for c in fg))
@@ -505,26 +512,78 @@ def fit_extent(box, width: int, height: int) -> Tuple[float, float, float, float
     return (cx - 0.5 * s * width, cx + 0.5 * s * width, cy - 0.5 * s * height, cy + 0.5 * s * height)
 
 
+@ti.kernel
+def _slice_weights(x: ti.template(), h: ti.template(), out: ti.template(), z0: ti.f32, count: ti.i32):
+    """out[i] = exp(−((z_i − z0)/h_i)²): particle i's Gaussian at the plane z = z0, relative to
+    its peak."""
+    for i in range(count):
+        d = (ti.cast(x[i][2], ti.f32) - z0) / ti.cast(h[i], ti.f32)
+        out[i] = ti.exp(-d * d)
+
+
+def _draw_walls(image: np.ndarray, walls, extent) -> np.ndarray:
+    """``image`` with the wall polylines (world coordinates in ``extent``) drawn in white."""
+    from PIL import Image, ImageDraw
+
+    pil = Image.fromarray(np.asarray(image, dtype=np.uint8))
+    draw = ImageDraw.Draw(pil)
+    height, width = image.shape[:2]
+    xmin, xmax, ymin, ymax = (float(v) for v in extent)
+    sx, sy = width / (xmax - xmin), height / (ymax - ymin)
+    lw = max(1, height // 360)
+    for wall in walls:
+        w = np.asarray(wall, dtype=np.float64).reshape(-1, 2)
+        pts = np.column_stack(((w[:, 0] - xmin) * sx - 0.5, (ymax - w[:, 1]) * sy - 0.5))
+        draw.line([tuple(p) for p in pts], fill=(255, 255, 255), width=lw)
+    return np.asarray(pil)
+
+
+def _caption(image: np.ndarray, text: str, background) -> np.ndarray:
+    """``image`` with ``text`` at the top centre."""
+    from PIL import Image, ImageDraw
+
+    pil = Image.fromarray(np.asarray(image, dtype=np.uint8))
+    draw = ImageDraw.Draw(pil)
+    height, width = image.shape[:2]
+    size = max(10, height // 30)
+    fg = tuple(int(255 * c) for c in _text_colour(tuple(float(c) for c in background)))
+    font = _font(size)
+    tw = draw.textlength(text, font=font)
+    draw.text((0.5 * (width - tw), size // 3), text, font=font, fill=fg, stroke_width=max(1, size // 10),
+              stroke_fill=tuple(255 - c for c in fg))
+    return np.asarray(pil)
+
+
 class SimulationFrames:
-    """Decorated 2D frames of a running :class:`~taichi_srsph.simulation.Simulation`.
+    """Decorated frames of a running 2D or 3D :class:`~taichi_srsph.simulation.Simulation`.
 
     ``width`` x ``height`` is the whole frame, colour bar included; :meth:`renderer` makes a
     :class:`Renderer` for the world view beside the bar (``box`` fitted at the world aspect
     ratio), :meth:`frame` splats the real particles' ``field`` (``vx``/``vy`` are copied out of
     the velocity on the device) and decorates the result with the walls and the time.  Used by
     the movies and by the interactive viewer; create it after :func:`backend.init`.
+
+    In 3D a frame is two panels of the (x, y) plane side by side: the slice z = ``slice_z``
+    (each particle's footprint weighted by its Gaussian's value at the plane, so the colour is
+    the kernel-weighted mean of the field there) and the projection along z (every particle at
+    full weight: the line-of-sight integral of a 3D Gaussian is the 2D Gaussian of the same h,
+    so the colour is the footprint-weighted mean along the line of sight).  The walls drawn are
+    their cross-section at z = 0.
     """
 
-    def __init__(self, sim, box, width: int, height: int):
-        self.sim, self.box = sim, box
+    def __init__(self, sim, box, width: int, height: int, slice_z: float = 0.0):
+        self.sim, self.box = sim, tuple(box)[:2]
         self.width, self.height = int(width), int(height)
         self.view_width = self.width - bar_width(self.height)  # the world view, bar excluded
-        self._scratch = None
+        self.panels = 2 if sim.dim == 3 else 1
+        self.panel_width = self.view_width // self.panels
+        self.slice_z = float(slice_z)
+        self._scratch = self._weights = None
 
     def renderer(self, spec: Mapping, **kw) -> Renderer:
-        """A renderer of ``spec`` (:func:`frame_spec`); ``kw`` go to :class:`Renderer`."""
+        """A renderer of ``spec`` (:func:`frame_spec`) for one panel; ``kw`` go to :class:`Renderer`."""
         field = spec["field"]
-        return Renderer(self.view_width, self.height, extent=fit_extent(self.box, self.view_width, self.height),
+        return Renderer(self.panel_width, self.height, extent=fit_extent(self.box, self.panel_width, self.height),
                         cmap=spec.get("cmap", "inferno"), vmin=spec.get("vmin"), vmax=spec.get("vmax"),
                         log=spec.get("log", False), label=FIELD_LABELS.get(field, field), **kw)
 
@@ -544,8 +603,24 @@ class SimulationFrames:
     def frame(self, renderer: Renderer, field: str, time: float) -> np.ndarray:
         """Splat and decorate one ``(height, width, 3)`` frame (primitives as they are now)."""
         st = self.sim.state
-        img = renderer.render(st.x, self.values(field), st.h, st.n_real)
-        return renderer.compose(img, time=time, walls=self.walls())
+        if self.panels == 1:
+            img = renderer.render(st.x, self.values(field), st.h, st.n_real)
+            return renderer.compose(img, time=time, walls=self.walls())
+        if self._weights is None:
+            self._weights = ti.field(st.real, shape=st.capacity)
+        _slice_weights(st.x, st.h, self._weights, self.slice_z, st.n_real)
+        vals = self.values(field)
+        bg, walls, ext = renderer.background, self.walls(), renderer.extent
+        cut = renderer.render(st.x, vals, st.h, st.n_real, weight=self._weights)
+        cut = _caption(_draw_walls(cut, walls, ext), f"slice z = {self.slice_z:.3g}", bg)
+        proj = renderer.render(st.x, vals, st.h, st.n_real)
+        proj = _caption(_draw_walls(proj, walls, ext), "projection along z", bg)
+        img = np.concatenate([cut, proj], axis=1)
+        if img.shape[1] < self.view_width:  # an odd width: one background column
+            pad = np.zeros((self.height, self.view_width - img.shape[1], 3), np.uint8)
+            pad[:] = [int(255 * c) for c in bg]
+            img = np.concatenate([img, pad], axis=1)
+        return renderer.compose(img, time=time, walls=None)
 
 
 def profile_fields(sim) -> Tuple[np.ndarray, dict]:

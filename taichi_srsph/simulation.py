@@ -37,17 +37,17 @@ class Simulation:
         m = len(setup.x)
         extra = sum(b.ghost_capacity(setup, numerics) for b in setup.boundaries)
         slots = capacity or (m + extra)
-        self.state = ParticleState(setup.dim, setup.vdim, slots)
-        self.grid = Grid(setup.dim, self.state.capacity, max_cells=max(64, 2 * slots))
-        self.hydro = Hydro(self.state, self.grid, numerics, gamma_ad, riemann.get(numerics.riemann, numerics))
         self.boundaries = list(setup.boundaries)
         bits = 0
         for b in self.boundaries:
             if b.marks_images:
                 b.bit0 = bits
-                bits += b.nimg
-        if bits > 31:
-            raise ValueError(f"{bits} wall images exceed the 31 bits of the image mask (imask)")
+                bits += b.nbits
+        if bits > 63:
+            raise ValueError(f"{bits} wall images exceed the 63 bits of the image mask (imask)")
+        self.state = ParticleState(setup.dim, setup.vdim, slots, mask_bits=bits)
+        self.grid = Grid(setup.dim, self.state.capacity, max_cells=max(64, 2 * slots))
+        self.hydro = Hydro(self.state, self.grid, numerics, gamma_ad, riemann.get(numerics.riemann, numerics))
         self.time, self.step_count, self.dt = 0.0, 0, 0.0
         self._good = None  # (time, step, dt) of the state in the device backup
         self._load(setup)

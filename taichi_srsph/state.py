@@ -41,7 +41,7 @@ CARRIED = {
 #: per-step work fields
 WORK = {
     "Vstar": "scalar", "dS": "vel", "de": "scalar", "grad_n": "pos", "grad_p": "pos",
-    "grad_V": "pos", "grad_v": "velgrad", "src": "int", "tr": "int", "gtr": "int", "imask": "int",
+    "grad_V": "pos", "grad_v": "velgrad", "src": "int", "tr": "int", "gtr": "int", "imask": "mask",
 }
 
 
@@ -50,14 +50,18 @@ class ParticleState:
     """Owns the particle fields: real particles plus ghost slots, ``capacity`` = :func:`padded` of
     the slots asked for."""
 
-    def __init__(self, dim: int, vdim: int, capacity: int):
+    def __init__(self, dim: int, vdim: int, capacity: int, mask_bits: int = 31):
         if vdim < dim:
             raise ValueError("vdim must be >= dim")
         self.dim, self.vdim, self.capacity = dim, vdim, padded(capacity)
+        #: the wall-image mask (``imask``) is 64-bit where more than 31 wall images are defined
+        #: (a 3D box with a channel: faces, edges and corners)
+        self.wide_mask = mask_bits > 31
+        self.mask_type = ti.i64 if self.wide_mask else ti.i32
         self.real = backend.real()
         self.n_real = 0  # fluid + frozen particles, stored first
         self.n_total = 0  # n_real + ghosts
-        shapes = {"scalar": (), "pos": (dim,), "vel": (vdim,), "velgrad": (vdim, dim), "int": ()}
+        shapes = {"scalar": (), "pos": (dim,), "vel": (vdim,), "velgrad": (vdim, dim), "int": (), "mask": ()}
         for name, kind in {**CARRIED, **WORK}.items():
             setattr(self, name, self._make(kind))
         self._tmp = {name: self._make(kind) for name, kind in CARRIED.items()}  # reorder buffers
@@ -69,6 +73,8 @@ class ParticleState:
 
     def _make(self, kind):
         n = self.capacity
+        if kind == "mask":
+            return ti.field(self.mask_type, shape=n)
         if kind == "int":
             return ti.field(ti.i32, shape=n)
         if kind == "scalar":

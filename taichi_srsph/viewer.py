@@ -22,7 +22,8 @@ Contract
 Keys: 1–5 colour field (lorentz, n, p, vx, vy; in 1D one panel, the same key again all
 panels), space pause/resume, s or → single step (→ pans while running; Shift+arrows always pan),
 +/− or the mouse wheel zoom, arrows or dragging pan, 0 home view, r refit the colour range to
-the current frame, p screenshot into the current directory, q or Esc quit.
+the current frame, [ and ] move a 3D scene's slice plane along z (the frame shows the slice
+beside the projection), p screenshot into the current directory, q or Esc quit.
 
 This module imports Taichi only inside functions: the CLI builds its parser from here for every
 command.
@@ -225,12 +226,13 @@ class Viewer:
         self.perf = deque(maxlen=40)  # (steps, seconds) of recent stepping chunks
         self.drag = None  # (cursor position, view) at the start of a drag
         self.max_lorentz = 1.0
-        if self.dim == 2:
-            self.frames2d = render.SimulationFrames(self.sim, self.box, self.width, self.height)
+        if self.dim >= 2:
+            self.frames2d = render.SimulationFrames(self.sim, self.box, self.width, self.height,
+                                                    slice_z=self.params.get("slice_z", 0.0))
             self.spec = render.frame_spec(self.scene.movie, self.params["movie_field"])
             self.field = self.spec["field"]
             self.renderers = {}
-            self.home = render.fit_extent(self.box, self.frames2d.view_width, self.height)
+            self.home = render.fit_extent(self.box[:2], self.frames2d.panel_width, self.height)
             self.view = self.home
         else:
             self.field = None  # all panels
@@ -305,7 +307,7 @@ class Viewer:
 
         self._refresh()
         t = self.sim.time
-        if self.dim == 2:
+        if self.dim >= 2:
             rnd = self.renderer(self.field)
             rnd.extent = self.view
             frame = self.frames2d.frame(rnd, self.field, t)
@@ -364,9 +366,9 @@ class Viewer:
         line1 = (f"t = {self.sim.time:.5g} / {self.t_end:.4g}   step {self.sim.step_count}   "
                  f"{self.n_fluid} particles   max γ = {self.max_lorentz:.5g}   "
                  f"{'–' if pss is None else f'{pss:.3g}'} particle-steps/s   {field}   [{self.state_text()}]")
-        names = FIELDS if self.dim == 2 else self.fields1d()
+        names = FIELDS if self.dim >= 2 else self.fields1d()
         line2 = (f"1-{len(names)} {'·'.join(names)}   space pause   s/→ step   +/− wheel zoom   arrows drag pan   "
-                 f"0 home   r refit colours   p screenshot   q quit")
+                 f"0 home   r refit colours   {'[ ] slice z   ' if self.dim == 3 else ''}p screenshot   q quit")
         draw.text((6, 3), line1, font=_font(fs), fill=(235, 235, 235))
         draw.text((6, fs + 9), line2, font=_font(fs), fill=(150, 150, 150))
         return np.asarray(pil)
@@ -374,7 +376,7 @@ class Viewer:
     # ---- view ------------------------------------------------------------------------------
     def zoom(self, factor: float, about=None) -> None:
         """Zoom in by ``factor`` (< 1 zooms out) about the world point ``about`` (default: centre)."""
-        if self.dim == 2:
+        if self.dim >= 2:
             x0, x1, y0, y1 = self.view
             cx, cy = about if about is not None else (0.5 * (x0 + x1), 0.5 * (y0 + y1))
             self.view = (cx + (x0 - cx) / factor, cx + (x1 - cx) / factor,
@@ -386,7 +388,7 @@ class Viewer:
 
     def pan(self, fx: float, fy: float) -> None:
         """Move the view by (fx, fy) times its width and height."""
-        if self.dim == 2:
+        if self.dim >= 2:
             x0, x1, y0, y1 = self.view
             dx, dy = fx * (x1 - x0), fy * (y1 - y0)
             self.view = (x0 + dx, x1 + dx, y0 + dy, y1 + dy)
@@ -396,25 +398,26 @@ class Viewer:
             self.view = (x0 + dx, x1 + dx)
 
     def home_view(self) -> None:
-        self.view = self.home if self.dim == 2 else None
+        self.view = self.home if self.dim >= 2 else None
 
     def _world(self, pos):
         """World point under the cursor (``pos`` in [0, 1]², y up), or None outside the view."""
-        if self.dim != 2:
+        if self.dim < 2:
             return None
         win_w, win_h = window_size(self.width, self.height)
         col, row = pos[0] * win_w, (1.0 - pos[1]) * win_h
-        vw = self.frames2d.view_width
-        if not (0 <= col < vw and 0 <= row < self.height):
+        vw = self.frames2d.panel_width
+        if not (0 <= col < vw * self.frames2d.panels and 0 <= row < self.height):
             return None
+        col = col % vw  # the 3D frame's two panels show the same (x, y) view
         x0, x1, y0, y1 = self.view
         return x0 + col / vw * (x1 - x0), y1 - row / self.height * (y1 - y0)
 
     def _drag_to(self, pos) -> None:
         start, view = self.drag
         win_w, win_h = window_size(self.width, self.height)
-        if self.dim == 2:
-            fx = (pos[0] - start[0]) * win_w / self.frames2d.view_width
+        if self.dim >= 2:
+            fx = (pos[0] - start[0]) * win_w / self.frames2d.panel_width
             fy = (pos[1] - start[1]) * win_h / self.height
         else:  # roughly one panel's width per panel column
             npanels = 1 if self.field is not None else len(self.fields1d())
@@ -427,16 +430,22 @@ class Viewer:
         return FIELDS_1D if self.sim.vdim > 1 else FIELDS_1D[:4]
 
     def select(self, index: int) -> None:
-        if self.dim == 2:
+        if self.dim >= 2:
             self.field = FIELDS[index]
         else:
             names = self.fields1d()
             if index < len(names):
                 self.field = None if self.field == names[index] else names[index]
 
+    def move_slice(self, steps: int) -> None:
+        """Move the 3D slice plane by ``steps`` × 1/20 of the box's z extent, within the box."""
+        z0, z1 = self.sim.box[2]
+        fr = self.frames2d
+        fr.slice_z = float(min(max(fr.slice_z + steps * (z1 - z0) / 20.0, z0), z1))
+
     def refit(self) -> None:
         """Colour range of the current 2D field from the current frame's data."""
-        if self.dim == 2:
+        if self.dim >= 2:
             rnd = self.renderer(self.field)
             rnd.vmin = rnd.vmax = None
 
@@ -499,6 +508,9 @@ class Viewer:
                     dirty = True
                 elif key == "r":
                     self.refit()
+                    dirty = True
+                elif key in ("[", "]", "bracketleft", "bracketright") and self.dim == 3:
+                    self.move_slice(-1 if key in ("[", "bracketleft") else 1)
                     dirty = True
                 elif key == "p":
                     if self.image is not None:

@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # The checks that need a GPU, in one go, in priority order, keeping partial results:
 #
-#   OUT=DIR [ARCH=cuda] [SCALE=full|small] [STAGES="tests bench hot khi"] tools/gpu_check.sh
+#   OUT=DIR [ARCH=cuda] [SCALE=full|small] [STAGES="tests bench hot khi jet3d"] tools/gpu_check.sh
 #
 #   tests  the GPU-marked tests (tests/device/test_gpu.py, tests/unit/test_backend.py) on every GPU arch present
 #   bench  ms/step and particle-steps/s of jet2d at 1e5 and 1e6 particles, f32 and f64
 #          (tools/bench.py), and the agreement with cpu after 5 steps at 1e5 (compare)
 #   hot    jet2d_hot at 6e5 particles to t = 1: wall time and diagnostics
 #   khi    khi2d at the paper's ~2.5e5 particles: the growth time against linear theory (0.360)
+#   jet3d  jet3d at its preset gpu1m (1e6 particles) for 240 s of wall time: steps, particle-steps/s
 #
 # SCALE=small divides every particle count by 100 (and shortens the runs) so that the script
 # can be checked end to end on a CPU Vulkan driver (ARCH=vulkan); its numbers then mean nothing.
@@ -18,7 +19,7 @@ cd "$(dirname "$0")/.."
 OUT=${OUT:-gpu_check_out}
 ARCH=${ARCH:-cuda}
 SCALE=${SCALE:-full}
-STAGES=${STAGES:-"tests bench hot khi"}
+STAGES=${STAGES:-"tests bench hot khi jet3d"}
 mkdir -p "$OUT"
 export TI_SKIP_VERSION_CHECK=ON PYTHONUNBUFFERED=1
 PY=${PYTHON:-python3}
@@ -66,6 +67,13 @@ if [[ " $STAGES " == *" khi "* ]]; then
   timeout 540 $PY -m taichi_srsph scene khi2d --arch "$ARCH" --set particles=$(n 250000) "${extra[@]}" \
     --set snapshots=1 --no-movie --quiet --out "$OUT/khi2d" > "$OUT/khi2d.log" 2>&1
   $PY tools/summarise_run.py "$OUT/khi2d/summary.json" 2>&1 | tee -a "$OUT/stages.log"
+fi
+
+if [[ " $STAGES " == *" jet3d "* ]]; then
+  stage "jet3d $(n 1000000)"
+  timeout 300 $PY -m taichi_srsph scene jet3d --arch "$ARCH" --set preset=gpu1m --set particles=$(n 1000000) \
+    --set max_wall=240 --set snapshots=1 --no-movie --quiet --out "$OUT/jet3d" > "$OUT/jet3d.log" 2>&1
+  $PY tools/summarise_run.py "$OUT/jet3d/summary.json" 2>&1 | tee -a "$OUT/stages.log"
 fi
 
 stage "done"

@@ -1,7 +1,7 @@
 """Resolution series of the jet scenes: ejecta Lorentz factors, opening state, axis Bernoulli.
 
     python tools/jet_series.py [--scenes jet2d,jet2d_hot] [--particles 20000,50000,100000]
-                               [--t-end 1.0] [--out docs/results/jet_series.json]
+                               [--t-end 1.0] [--set key=value ...] [--out docs/results/jet_series.json]
 
 One row per (scene, particles) with the fastest-10⁻¹/10⁻²/10⁻³ and max γ of the outflow at
 t_end, the steady-phase flux-weighted state at the opening (channel, entrance, exit, sonic plane),
@@ -12,6 +12,7 @@ import sys
 import time
 
 from taichi_srsph import runner
+from taichi_srsph.config import parse_set_args
 from taichi_srsph.study import Rows
 
 
@@ -21,15 +22,18 @@ def main():
     ap.add_argument("--particles", default="20000,50000,100000")
     ap.add_argument("--t-end", type=float, default=None)
     ap.add_argument("--precision", default="f64")
+    ap.add_argument("--set", dest="sets", action="append", default=[], help="scene or numerics key=value")
     ap.add_argument("--out", default="docs/results/jet_series.json")
     args = ap.parse_args()
+    sets = parse_set_args(args.sets)
     rows = Rows.load(args.out)
     for scene in args.scenes.split(","):
         for n in map(int, args.particles.split(",")):
-            key = f"{scene} particles={n} t_end={args.t_end} {args.precision}"
+            key = f"{scene} particles={n} t_end={args.t_end} {args.precision}" + "".join(
+                f" {k}={v}" for k, v in sorted(sets.items()))
             if key in rows:
                 continue
-            over = {"particles": n, "precision": args.precision}
+            over = {"particles": n, "precision": args.precision, **sets}
             if args.t_end:
                 over["t_end"] = args.t_end
             t0 = time.time()

@@ -196,3 +196,26 @@ def test_keys_pause_step_field_zoom_pan_screenshot_quit(ti_f64, tmp_path, monkey
     gui.press("q")
     v.handle_events(gui)
     assert v.quit and v.sim.step_count == 2
+
+
+def test_3d_viewer_shows_slice_and_projection_and_moves_the_slice(ti_f64):
+    """jet3d: the frame is the slice beside the projection; ] and [ move the slice along z (by
+    1/20 of the box) and redraw it, the projection panel staying the same."""
+    from taichi_srsph import runner
+
+    plan = runner.prepare("jet3d", {"particles": 800}, out=None, movie=False)
+    v = viewer.Viewer(plan, 480, 270)
+    gui = FakeGUI()
+    v.draw()
+    half = v.frames2d.panel_width
+    first = v.image.copy()
+    assert v.frames2d.panels == 2 and v.frames2d.slice_z == 0.0
+    gui.press("]", "]")
+    assert v.handle_events(gui)
+    assert v.frames2d.slice_z == pytest.approx(2 * 0.64 / 20)
+    v.draw()
+    assert np.any(v.image[:270, :half] != first[:270, :half])  # a different slice
+    assert np.array_equal(v.image[40:270, half:2 * half], first[40:270, half:2 * half])  # same projection
+    gui.press("[")
+    v.handle_events(gui)
+    assert v.frames2d.slice_z == pytest.approx(0.64 / 20)

@@ -194,3 +194,26 @@ def test_flat_splat_equals_the_scatter(ti_f64):
     # compute it differently in f32: a few units per pixel (measured ≤ 2 of up to 1.5×10⁵)
     assert np.abs(w0 - w1).max() <= 8 and np.abs(t0 - t1).max() <= 8
     assert np.abs(i0.astype(int) - i1.astype(int)).max() <= 1
+
+
+@pytest.mark.parametrize("flat", [False, True], ids=["scatter", "flat"])
+def test_slice_weights_scale_each_footprint(ti_f64, flat):
+    """A 3D slice: two particles at the same (x, y) with different values, one on the plane
+    z = 0 and one 3h off it; the slice weight exp(−(z/h)²) leaves the pixel the colour of the
+    first alone (the second has e^−9 ≈ 1e-4 of its weight); the projection (no weight) mixes
+    both."""
+    pos = np.array([[0.5, 0.4, 0.0], [0.5, 0.4, 0.06]])
+    n = 2
+    p = ti.Vector.field(3, ti.f64, shape=n)
+    v, h, w = (ti.field(ti.f64, shape=n) for _ in range(3))
+    p.from_numpy(pos)
+    v.from_numpy(np.array([0.0, 1.0]))
+    h.from_numpy(np.full(n, 0.02))
+    render._slice_weights(p, h, w, 0.0, n)
+    assert w.to_numpy() == pytest.approx([1.0, np.exp(-9.0)], rel=1e-6)
+    rnd = render.Renderer(W, H, extent=EXTENT, vmin=0.0, vmax=1.0, flat=flat)
+    cut = rnd.render(p, v, h, n, weight=w).astype(int)
+    alone = rnd.render(p, v, h, 1).astype(int)  # the particle on the plane only
+    proj = rnd.render(p, v, h, n).astype(int)
+    assert np.abs(cut - alone).max() <= 1
+    assert np.abs(proj[40, 50] - alone[40, 50]).max() > 10  # the projection mixes in the second
