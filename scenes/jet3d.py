@@ -72,6 +72,7 @@ def _params(H0, gamma_ad):
                        open_lo=True),
         "length": Param(None, float, f"reservoir length (x; preset cpu: {cpu['length']})", lo=0.0, open_lo=True),
         "t_end": Param(None, float, f"end time (preset cpu: {cpu['t_end']})", lo=0.0, open_lo=True),
+        "aperture": Param(0.16, float, "side of the square opening", lo=0.0, open_lo=True),
         "wall": Param(0.1, float, "wall thickness = nozzle channel length", lo=0.0, open_lo=True),
         "view": Param(1.0, float, "movie: distance shown beyond the opening", lo=0.1),
         "slice_z": Param(0.0, float, "movie: z of the slice shown beside the projection"),

@@ -14,7 +14,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 SCENES = ("sod", "blast", "strong_blast", "ultra_shock", "tangential", "vacuum1d", "riemann1d", "jet2d",
-          "jet2d_hot", "sod2d", "khi2d", "sound1d")
+          "jet2d_hot", "jet3d", "jet3d_hot", "sod2d", "khi2d", "sound1d")
 
 
 
