@@ -9,12 +9,12 @@ a wall image only those of particles in front of its own segment (see ``marks_im
 * :class:`Periodic` — translation by ±L along an axis (and the corner images for two axes).
 * :class:`Walls` — specular reflection across wall segments (a polyline or polygon, each segment
   with the unit normal pointing into the fluid), plus a point reflection at each concave corner.
-* :class:`Walls3D` — the same in 3D: rectangular faces, a rotation by π about each concave
-  edge (the product of its two faces' reflections) and a point reflection at each concave
-  corner.
   The pair Riemann problem between a particle and its mirror image is then exactly a reflecting
   wall (v^n_L = −v^n_R).  As a last line of defence a particle that would end a step behind a
   segment is reflected back (specular), so no particle ever crosses a wall.
+* :class:`Walls3D` — the same in 3D: rectangular faces, a rotation by π about each concave
+  edge (the product of its two faces' reflections) and a point reflection at each concave
+  corner.
 
 Ghosts are counted per particle, the counts scanned (:mod:`taichi_srsph.scan`) and each
 particle's images written at its offset, so the ghost order — and with it every sum — is that
@@ -71,9 +71,9 @@ class ImageBoundary:
     conserves_energy = False  # does Σνe stay exact with this boundary?
     conserves_momentum = False
     #: wall images carry their element's bit (gtr; elements of one group share it), and every
-    #: particle an element images gets the bit in its imask: a particle sees a wall image only if the same element imaged it
-    #: (:func:`sees`), so each wall pair (i, image of j) has its mirror partner
-    #: (j, image of i) and static walls do no work
+    #: particle an element images gets the bit in its imask: a particle sees a wall image only
+    #: if the same element imaged it (:func:`sees`), so each wall pair (i, image of j) has its
+    #: mirror partner (j, image of i) and static walls do no work
     marks_images = False
 
     def __init__(self, dim: int, images: list):
@@ -100,8 +100,12 @@ class ImageBoundary:
         groups = {}
         bit = [groups.setdefault(img.get("group", ("image", i)), len(groups)) for i, img in enumerate(images)]
         self.nbits = len(groups)
-        self.bit = ti.field(ti.i32, shape=k)
-        self.bit.from_numpy(np.array(bit + [0] * (k - len(bit)), np.int32))
+        # length rounded up to 8: on Vulkan (lavapipe) this field with jet2d's 13 entries read its
+        # last one as 0 (that image then set bit 0 instead of bit 12); a lone i32 field of odd
+        # length round-trips there, so the cause lies in how it shares its buffer, not isolated
+        kb = -(-k // 8) * 8
+        self.bit = ti.field(ti.i32, shape=kb)
+        self.bit.from_numpy(np.array(bit + [0] * (kb - len(bit)), np.int32))
         R = np.zeros((k, dim, dim)); b = np.zeros((k, dim))
         q = np.zeros((k, ns + ne, dim)); m = np.zeros((k, ns + ne, dim)); L = np.full((k, ne), INF)
         depth = np.full(k, INF)
@@ -215,7 +219,7 @@ class ImageBoundary:
         for i in range(n_from):
             r = self._radius(s, g, i)
             m = start + self.goff[i]
-            bits = ti.cast(0, s.mask_type)  # with a 64-bit mask: one store, no atomic
+            bits = ti.cast(0, s.mask_type)  # i's bits from this boundary: one store after the loop
             for k in range(self.nimg):
                 if self.selects(k, s.x[i], self._radius_k(r, k)):
                     s.src[m] = i
@@ -223,16 +227,15 @@ class ImageBoundary:
                     s.gtr[m] = -1
                     if ti.static(self.marks_images):
                         s.gtr[m] = self.bit0 + self.bit[k]
-                        if ti.static(s.wide_mask):
-                            bits |= ti.cast(1, ti.i64) << ti.cast(self.bit0 + self.bit[k], ti.i64)
-                        else:
-                            s.imask[i] |= 1 << (self.bit0 + self.bit[k])
+                        bits |= ti.cast(1, s.mask_type) << ti.cast(self.bit0 + self.bit[k], s.mask_type)
                     s.kind[m] = GHOST
                     s.pid[m] = -1 - s.pid[i]
                     xg = self.R[k] @ ti.cast(s.x[i], self.wide) + self.b[k]
                     s.x[m] = ti.cast(xg, s.real)
                     m += 1
-            if ti.static(self.marks_images and s.wide_mask):
+            if ti.static(self.marks_images):
+                # a plain store, not an atomic OR inside the loop (each i is one thread's; Mesa's
+                # lavapipe loses atomics made in a loop inside a parallel task)
                 s.imask[i] = s.imask[i] | bits
 
     @ti.func

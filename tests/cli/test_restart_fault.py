@@ -29,8 +29,7 @@ def _assert_bitwise(a_dir, b_dir, names):
 @pytest.mark.parametrize("scene,sets", [
     ("sod", ["--set", "n_left=200", "--set", "n_right=25"]),  # frozen buffers
     ("jet2d", ["--set", "particles=1200", "--set", "t_end=0.2"]),  # walls, time series, report
-    ("jet3d", ["--set", "particles=800", "--set", "t_end=0.12"]),  # 3D walls, 64-bit image mask
-], ids=["sod", "jet2d", "jet3d"])
+], ids=["sod", "jet2d"])  # jet3d: tests/scene/test_3d.py
 @pytest.mark.slow
 def test_restart_reproduces_the_uninterrupted_run_bitwise(cli, tmp_path, scene, sets):
     full, cont = tmp_path / "full", tmp_path / "cont"

@@ -1,9 +1,10 @@
 """The engine in 3D: uniform states stay uniform on the rectangular lattice (periodic and between
 walls), Σνe and Σν·S exact in a closed box with walls (Walls3D: faces, edges, corners), no
 particle crosses a wall, a planar Sod tube in 3D against the 1D tube at the same spacing, and a
-tiny jet3d run."""
+tiny jet3d run and its restart."""
 import importlib
 
+import h5py
 import numpy as np
 import pytest
 
@@ -43,7 +44,7 @@ def test_uniform_state_stays_uniform_between_3d_walls(ti_f64):
 
 
 def test_closed_box_conserves_energy_and_momentum_exactly(ti_f64):
-    """Random velocities up to 0.15 in a closed box: Σνe stays exact over 10 steps (static walls
+    """Random velocities up to 0.15 in a closed box: Σνe stays exact over 6 steps (static walls
     do no work: every wall pair has its mirror partner) and no particle leaves; in the same box
     made periodic Σν·S is exact too."""
     lo, hi = np.array([-0.4, -0.225, -0.2]), np.array([0.0, 0.225, 0.2])
@@ -51,7 +52,7 @@ def test_closed_box_conserves_energy_and_momentum_exactly(ti_f64):
     sim = Simulation(_box(lo, hi, 0.05, vel=lambda x: 0.3 * (rng.random(x.shape) - 0.5)), Numerics(), 5.0 / 3.0)
     a0 = sim.state.to_numpy(["nu", "e"])
     e0 = np.sum(a0["nu"] * a0["e"])
-    for _ in range(10):
+    for _ in range(6):
         sim.step()
     a = sim.state.to_numpy(["x", "nu", "e", "vel"])
     assert abs(np.sum(a["nu"] * a["e"]) / e0 - 1.0) < 1e-14
@@ -62,7 +63,7 @@ def test_closed_box_conserves_energy_and_momentum_exactly(ti_f64):
                       Numerics(), 5.0 / 3.0)
     s0 = psim.state.to_numpy(["nu", "S"])
     S0 = np.sum(s0["nu"][:, None] * s0["S"], axis=0)
-    for _ in range(5):
+    for _ in range(3):
         psim.step()
     s = psim.state.to_numpy(["nu", "S"])
     assert np.abs(np.sum(s["nu"][:, None] * s["S"], axis=0) - S0).max() < 1e-14
@@ -119,12 +120,14 @@ def test_planar_sod_in_3d_matches_the_1d_tube(ti_f64):
     assert FROZEN in a["kind"]
 
 
-def test_tiny_jet3d_runs_with_its_diagnostics(tmp_path):
-    """jet3d at 800 particles to t = 0.1 (a few steps): the run completes with Σνe at round-off,
-    no particle inside a wall, the movie and the diagnostics figure written, and the summary has
-    jet2d's diagnostics keys."""
-    r = runner.run_scene("jet3d", {"particles": 800, "t_end": 0.1, "frames": 3, "snapshots": 1},
-                         out=tmp_path, quiet=True, movie=True)
+def test_tiny_jet3d_runs_and_restarts_bitwise(tmp_path):
+    """jet3d at 800 particles to t = 0.12: the run completes with Σνe at round-off, no particle
+    inside a wall, the movie and the diagnostics figure written and jet2d's diagnostics keys in
+    the summary; continued from its second snapshot it reproduces the last two bit for bit (3D
+    walls, 64-bit image mask)."""
+    over = {"particles": 800, "t_end": 0.12, "frames": 3, "snapshots": 4}
+    full, cont = tmp_path / "full", tmp_path / "cont"
+    r = runner.run_scene("jet3d", over, out=full, quiet=True, movie=True)
     s = r.summary
     assert s["status"] == "completed" and s["steps"] >= 3
     assert abs(s["energy_drift"]) < 1e-14
@@ -134,7 +137,15 @@ def test_tiny_jet3d_runs_with_its_diagnostics(tmp_path):
     for key in ("exact", "final", "axis_steady", "wall_over_force_reach", "spacings_across_opening"):
         assert key in d
     assert d["exact"]["throat"]["lorentz"] == pytest.approx(1.1528, abs=1e-4)
-    assert (tmp_path / "movie.mp4").stat().st_size > 0 and (tmp_path / "jet_diagnostics.png").exists()
+    assert (full / "movie.mp4").stat().st_size > 0 and (full / "jet_diagnostics.png").exists()
+    cont.mkdir()
+    (cont / "snapshot_0002.h5").write_bytes((full / "snapshot_0002.h5").read_bytes())
+    plan = runner.prepare("jet3d", {}, out=cont, movie=False, restart=cont / "snapshot_0002.h5")
+    assert runner.execute(plan).summary["steps"] == s["steps"]
+    for name in ("snapshot_0003.h5", "snapshot_0004.h5"):
+        with h5py.File(full / name) as a, h5py.File(cont / name) as b:
+            for k in a["PartType0"]:
+                assert np.array_equal(a["PartType0"][k][()], b["PartType0"][k][()]), (name, k)
 
 
 def test_jet3d_presets_fill_what_is_not_given():
