@@ -44,7 +44,7 @@ import numpy as np
 
 from taichi_srsph import analytic, lattice, reports
 from taichi_srsph.boundaries import Walls3D
-from taichi_srsph.config import ConfigError, Param
+from taichi_srsph.config import Param
 from taichi_srsph.scene import Scene, Setup
 from taichi_srsph.state import FLUID
 
@@ -85,10 +85,6 @@ def _derive(p):
     for key, value in PRESETS[p["preset"]].items():
         if p.get(key) is None:
             p[key] = value
-
-
-def _validate(p):
-    jet2d._validate(p)
 
 
 def geometry(p):
@@ -145,10 +141,16 @@ def outline(p):
     return [np.array([p0, p1], float) for p0, p1, _, _ in segs]
 
 
+def spacing(p) -> float:
+    """The lattice spacing asked for: ``particles`` in the reservoir and channel volume."""
+    L, W, a, T = p["length"], p["width"], p["aperture"], p["wall"]
+    return lattice.cubic_spacing_for_count(L * W * W + T * a * a, p["particles"])
+
+
 def build(p) -> Setup:
     L, W, a, T = p["length"], p["width"], p["aperture"], p["wall"]
     hw, ha = 0.5 * W, 0.5 * a
-    dx = lattice.cubic_spacing_for_count(L * W * W + T * a * a, p["particles"])
+    dx = spacing(p)
     res, sr = lattice.cubic_box((-L, -hw, -hw), (0.0, hw, hw), dx)
     chan, sc = lattice.cubic_box((0.0, -ha, -ha), (T, ha, ha), dx)
     x = np.concatenate([res, chan])
@@ -171,8 +173,7 @@ def diagnose(sim, p, a, series=None):
     if res.any():
         h_res = float(np.median(a["h"][res]))
         out["wall_over_force_reach"] = float(p["wall"] / (3.0 * np.sqrt(2.0) * h_res))
-    out["spacings_across_opening"] = float(p["aperture"] / lattice.cubic_spacing_for_count(
-        p["length"] * p["width"] ** 2 + p["wall"] * p["aperture"] ** 2, p["particles"]))
+    out["spacings_across_opening"] = float(p["aperture"] / spacing(p))
     return out
 
 
@@ -186,7 +187,7 @@ NUMERICS = {"riemann": "adaptive", "h_cap": 2.0, "h_max": 0.0}
 def _scene(name, description, H0, gamma_ad):
     vmax = 1.0 + 1.2 * (analytic.vacuum_front_lorentz(H0, gamma_ad) - 1.0) ** 0.5
     return Scene(name=name, description=description, dim=3, params=_params(H0, gamma_ad),
-                 build=build, diagnostics=diagnose, reference="docs/method.md §7–§8", validate=_validate,
+                 build=build, diagnostics=diagnose, reference="docs/method.md §7–§8", validate=jet2d._validate,
                  derive=_derive, sample=jet2d.sample, report=reports.jet_report,
                  numerics=NUMERICS,
                  movie={"field": "lorentz", "log": True, "vmin": 1.0, "vmax": max(H0 * 1.3, vmax),

@@ -13,15 +13,15 @@ shares of baryons and of the energy Σνe that have left the reservoir, the stea
 (second half of the run), and a three-panel figure.
 """
 import argparse
+import importlib
 import json
 import math
 import sys
 import time
 from pathlib import Path
 
-import numpy as np
 
-from taichi_srsph import io, lattice, runner
+from taichi_srsph import io, runner
 from taichi_srsph.scene import get as get_scene
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -34,8 +34,7 @@ def _jet3d_params(particles):
 
 def _matched_2d(p3):
     """jet2d parameters in jet3d's reservoir with the same spacings across the opening."""
-    area3 = p3["length"] * p3["width"] ** 2 + p3["wall"] * p3["aperture"] ** 2
-    dx = lattice.cubic_spacing_for_count(area3, p3["particles"])
+    dx = importlib.import_module(get_scene("jet3d").build.__module__).spacing(p3)
     area2 = p3["length"] * p3["width"] + p3["wall"] * p3["aperture"]
     n2 = int(round(2.0 * area2 / (math.sqrt(3.0) * dx * dx)))
     numerics = get_scene("jet3d").numerics
