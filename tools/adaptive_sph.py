@@ -12,8 +12,9 @@ of the pair-force pass ("forces": pair count, solve, gather) and of the whole st
 steps after the first two (compilation).  Timings on a shared 2-core machine: compare within one
 invocation only; the CPU times are the steadier.  Rows ``exact_noise_<ε>``: the exact solver
 with a pair-to-pair p* perturbation of relative size ε (:func:`perturbed_exact`), to show how
-much a run moves under p* errors of the size the linearisation makes; rows ``exact_tol1e-08_two_rarefaction``
-and ``exact_linear``: the exact solver's compile-time options (p* changes ≤ 10⁻¹⁴).
+much a run moves under p* errors of the size the linearisation makes; rows ``exact_tol1e-12_two_rarefaction``
+and ``exact_tol1e-08_two_rarefaction``: the exact solver with its other compile-time options (the
+registered ``exact`` starts weak pairs from the linearised state, tol 1e-8).
 """
 import argparse
 import json
@@ -26,7 +27,7 @@ from taichi_srsph import runner
 from taichi_srsph.config import parse_set_args
 from taichi_srsph.simulation import Simulation
 
-VARIANTS = ((1e-8, "two_rarefaction"), (None, "linear"))  # exact-solver options, rows exact_tol1e-08_...
+VARIANTS = ((1e-12, "two_rarefaction"), (1e-8, "two_rarefaction"))  # exact-solver options, rows exact_tol..._...
 CASES = {"sod": {"n_left": 800}, "tangential": {"n_left": 400, "n_right": 400},
          "sod2d": {"particles": 3000}}
 

@@ -116,10 +116,10 @@ def variants():
     for t in THRESHOLDS:
         out[f"adaptive_{t:g}"] = (adaptive.make(t), None)
     for guess in exact.GUESSES:
-        for tol in (None,) + TOLERANCES:
-            if tol is None and guess == "two_rarefaction":
+        for tol in (1e-12,) + TOLERANCES:
+            if tol == exact.TOL_F64 and guess == "linear":
                 continue  # = exact
-            name = f"exact_tol{tol:g}_{guess}" if tol is not None else f"exact_{guess}"
+            name = f"exact_tol{tol:g}_{guess}"
             out[name] = (exact.make_solver(tol, guess), exact.make_solve_iter(tol, guess))
     return out
 

@@ -32,16 +32,18 @@ they are rewritten so that no step cancels catastrophically:
       G = n_a² (1 + α_a²),
 
   (for v^t = 0 the relative velocity of MM94), evaluated as ½ log1p(2Δp(1+K)/(n_a H_a(1+α²) − ΔpK)).
-* **Root.**  Safeguarded Newton in ln p from a two-rarefaction estimate, inside a bracket that
-  falls back to bisection (or step doubling on a half-open bracket, capped so that exp(x) and
-  the shock formulas stay finite); du/dx is exact for rarefactions (F c_s/Γ) and a forward
-  difference of the jump u_b − u_a (kept to full relative precision) for shocks.  Stops at
-  |Δ ln p| ≤ tol (1 + |ln p|), tol = 1e-12 (f64) or 1e-6 (f32), or when S is zero to round-off.
-  Typically 4-7 evaluations of the two wave curves (Newton converges quadratically).
-  :func:`make_solve_iter` / :func:`make_solver` build the same root finder with a different
-  tolerance or with the linearised star state (:func:`_linear`) as the weak-wave starting point,
-  which also rules a vacuum out and so skips the S(−∞) test (compile-time options; the
-  registered solver keeps the defaults).
+* **Root.**  Safeguarded Newton in ln p inside a bracket that falls back to bisection (or step
+  doubling on a half-open bracket, capped so that exp(x) and the shock formulas stay finite); du/dx
+  is exact for rarefactions (F c_s/Γ) and a forward difference of the jump u_b − u_a (kept to full
+  relative precision) for shocks.  It starts from the linearised star state (:func:`_linear`)
+  where the two linearised waves change ln p by less than ``LINEAR_GUESS_MAX`` (the weak pairs of
+  a resolved flow: one or two evaluations; such a pair cannot be a vacuum, so the S(−∞) test is
+  skipped), else from the cold-gas two-rarefaction estimate.  Stops at |Δ ln p| ≤ tol (1 + |ln p|),
+  tol = 1e-8 (f64) or 1e-6 (f32), or when S is zero to round-off.  Newton converges
+  quadratically, so the accepted last step leaves an error ~(S″/2S′) tol², at round-off in f64;
+  the inputs (recovered primitives, ≲ 1e-12–1e-10 relative) are coarser than that.
+  :func:`make_solve_iter` / :func:`make_solver` build the same root finder with another
+  tolerance or starting point (compile-time options, for measurements).
 * **Vacuum.**  If the two full rarefactions separate (S(−∞) ≥ 0): p* = 0 and v* = the velocity
   of rapidity midway between the two vacuum fronts.
 
@@ -64,7 +66,7 @@ GAUSS_NODES_F32 = 4  # in f32 (error ≲ 3e-7 in u, at f32 round-off)
 MAX_PANELS = 64  # caps the cost of extreme vacuum checks (Δφ > 32)
 MAX_ITER_F64 = 60  # Newton/bisection iterations (typically 3-7 are used)
 MAX_ITER_F32 = 40
-TOL_F64 = 1e-12  # on |Δ ln p| / (1 + |ln p|)
+TOL_F64 = 1e-8  # on |Δ ln p| / (1 + |ln p|): the accepted Newton step leaves ~(S″/2S′) tol² ≲ 1e-15
 TOL_F32 = 1e-6
 FD_STEP_F64 = 1e-7  # forward-difference step in ln p for du/dx of a shock
 FD_STEP_F32 = 1e-3
@@ -375,7 +377,7 @@ def _linear(sl, sr, vn_l, vn_r, gamma_ad, limit):
     return d_l, d_r, y, weak
 
 
-def make_solve_iter(tol=None, guess="two_rarefaction"):
+def make_solve_iter(tol=None, guess="linear"):
     """The root finder :func:`solve_iter` with compile-time options (defaults: the registered solver).
 
     ``tol`` replaces the Newton tolerance TOL_F64/TOL_F32 on |Δ ln p| / (1 + |ln p|); ``guess`` is
@@ -570,7 +572,7 @@ def solve_iter_batch(n_l: ti.types.ndarray(), p_l: ti.types.ndarray(), vn_l: ti.
         evals[i] = m
 
 
-def make_solver(tol=None, guess="two_rarefaction"):
+def make_solver(tol=None, guess="linear"):
     """A pair solver (registry signature) like :func:`solve`, built on ``make_solve_iter(tol, guess)``.
 
     The canonical orientation is that of :func:`solve` (:func:`._pair.mirror_symmetric`), so the

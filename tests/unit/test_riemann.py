@@ -475,9 +475,10 @@ def test_array_api_takes_either_sign_of_vt(ti_f64, solver):
 
 
 def test_root_finder_options(ti_f64):
-    """make_solver's defaults are solve; guess='linear' and a looser tol agree with it to the solver's
-    accuracy with fewer evaluations, and find the same vacua (the linear guess skips the vacuum
-    test only below strength ½ < X/2)."""
+    """make_solver's defaults are solve (linear guess, tol 1e-8); the previous defaults (the
+    two-rarefaction start, tol 1e-12) agree with it to the solver's accuracy and need more
+    evaluations on weak pairs, and both find the same vacua (the linear guess skips the vacuum test
+    only below strength ½ < X/2)."""
     rng = np.random.default_rng(21)
     n, p, vn, vt = _random_states(rng, 4000, True)
     jump = lambda: np.exp(0.02 * rng.standard_normal(4000))  # noqa: E731
@@ -487,8 +488,8 @@ def test_root_finder_options(ti_f64):
     states = [np.ascontiguousarray(np.concatenate([a, b])) for a, b in zip(weak, strong)]
     size = len(states[0])
     out = {}
-    for key, (tol, guess) in {"default": (None, "two_rarefaction"), "linear": (None, "linear"),
-                              "tol": (1e-8, "two_rarefaction")}.items():
+    for key, (tol, guess) in {"default": (None, "linear"), "two_rarefaction": (1e-12, "two_rarefaction"),
+                              "tight": (1e-12, "linear")}.items():
         p_s, v_s, evals = np.zeros(size), np.zeros(size), np.zeros(size, dtype=np.int32)
         exact.solve_iter_batch_with(exact.make_solve_iter(tol, guess), *states, GAMMA, p_s, v_s, evals)
         out[key] = p_s, v_s, evals
@@ -501,15 +502,14 @@ def test_root_finder_options(ti_f64):
     assert np.array_equal(evals, out["default"][2]) and np.array_equal(p_i, out["default"][0])
     vac = p_ref == 0.0
     assert vac.any()
-    for key in ("linear", "tol"):
+    for key in ("two_rarefaction", "tight"):
         p_s, v_s, evals = out[key]
         assert np.array_equal(p_s == 0.0, vac)
-        # measured max |Δp/p| 2.3e-13 (linear: another path to the same root, within the 1.3e-12 of
-        # test_exact_against_reference) and 9e-16 (tol 1e-8), |Δv| ≤ 9e-16; mean evaluations on the
-        # weak half 4.24 (default), 2.96 (linear), 3.75 (tol 1e-8)
+        # another path to the same root, within the 1.3e-12 of test_exact_against_reference
         assert np.max(np.abs(p_s[~vac] / p_ref[~vac] - 1.0)) < 1.3e-12 and np.max(np.abs(v_s - v_ref)) < 3e-15
-        assert evals[:4000].mean() < out["default"][2][:4000].mean() - 0.4  # weak pairs: fewer
-        assert evals.mean() < out["default"][2].mean()
+    # fewer evaluations than the two-rarefaction start, most of all on the weak half
+    assert out["default"][2][:4000].mean() < out["two_rarefaction"][2][:4000].mean() - 0.8
+    assert out["default"][2].mean() < out["two_rarefaction"][2].mean()
 
 
 def test_iteration_count(ti_f64):
