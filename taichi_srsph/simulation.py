@@ -245,6 +245,7 @@ class Simulation:
         if self._good is None:
             return False
         self.state.restore_backup()
+        self._check(self.hydro.primitives(self.state.n_real))  # the fluid primitives of the backup
         self.time, self.step_count, self.dt = self._good
         return True
 

@@ -38,6 +38,9 @@ CARRIED = {
     "pid": "int", "vel": "vel", "n": "scalar", "p": "scalar", "lorentz": "scalar",
     "V": "scalar", "N": "scalar", "H": "scalar", "cs": "scalar",
 }
+#: carried fields a fault backup keeps: the rest (v, n, P, γ, H, c_s) follow from them by the
+#: primitive recovery for fluid particles and never change for frozen ones
+RESTORED = ("x", "S", "e", "nu", "h", "kind", "pid", "V", "N")
 #: per-step work fields
 WORK = {
     "Vstar": "scalar", "dS": "vel", "de": "scalar", "grad_n": "pos", "grad_p": "pos",
@@ -64,11 +67,16 @@ class ParticleState:
         shapes = {"scalar": (), "pos": (dim,), "vel": (vdim,), "velgrad": (vdim, dim), "int": (), "mask": ()}
         for name, kind in {**CARRIED, **WORK}.items():
             setattr(self, name, self._make(kind))
-        self._tmp = {name: self._make(kind) for name, kind in CARRIED.items()}  # reorder buffers
-        self._pairs = [(getattr(self, name), self._tmp[name]) for name in CARRIED]
-        # last verified state, kept on the device so that a fault can be reported from it
-        self._bak = {name: self._make(kind) for name, kind in CARRIED.items()}
-        self._bak_pairs = [(getattr(self, name), self._bak[name]) for name in CARRIED]
+        # one reorder buffer per field kind, shared by the fields of that kind (permuted in turn)
+        self._tmp = {kind: self._make(kind) for kind in sorted(set(CARRIED.values()))}
+        self._pairs = [(getattr(self, name), self._tmp[kind]) for name, kind in CARRIED.items()]
+        # last verified state, kept on the device so that a fault can be reported from it: the
+        # fields a restore cannot recompute (RESTORED); see restore_backup
+        self._bak = {name: self._make(CARRIED[name]) for name in RESTORED}
+        self._bak_pairs = [(getattr(self, name), self._bak[name]) for name in RESTORED]
+        self._bak_pid = self._bak["pid"]
+        self._derived_pairs = [(getattr(self, name), self._tmp[CARRIED[name]]) for name in CARRIED
+                               if name not in RESTORED]
         self._shapes = shapes
 
     def _make(self, kind):
@@ -88,11 +96,10 @@ class ParticleState:
     # ---- reordering -------------------------------------------------------------------------
     @ti.kernel
     def _gather_all(self, order: ti.template(), count: ti.i32):
-        for k in range(count):
-            for f, t in ti.static(self._pairs):
+        for f, t in ti.static(self._pairs):  # one field at a time through its kind's buffer
+            for k in range(count):
                 t[k] = f[order[k]]
-        for k in range(count):
-            for f, t in ti.static(self._pairs):
+            for k in range(count):
                 f[k] = t[k]
 
     @ti.kernel
@@ -103,16 +110,30 @@ class ParticleState:
 
     @ti.kernel
     def _restore(self, count: ti.i32):
+        # slot of each particle id in the live order (pid ∈ [0, n_real); src's real slots are
+        # free: it names the source of ghost slots only)
+        for k in range(count):
+            self.src[self.pid[k]] = k
+        # the fields a primitive recovery derives, moved into the backup's slot order: frozen
+        # particles keep theirs for good, fluid ones are recomputed by the caller
+        for f, t in ti.static(self._derived_pairs):
+            for k in range(count):
+                t[k] = f[self.src[self._bak_pid[k]]]
+            for k in range(count):
+                f[k] = t[k]
         for k in range(count):
             for f, b in ti.static(self._bak_pairs):
                 f[k] = b[k]
 
     def backup(self):
-        """Copy every carried field of the real particles into the backup slots."""
+        """Save the real particles' :data:`RESTORED` fields (taken right after the primitive
+        recovery: the other carried fields are functions of these)."""
         self._backup(self.n_real)
 
     def restore_backup(self):
-        """Put the state saved by :meth:`backup` back (the slot order included)."""
+        """Put the state saved by :meth:`backup` back (the slot order included).  The primitives
+        of fluid particles (v, n, P, γ, H, c_s) are then stale: the caller recovers them again
+        from the restored S, e and N, which gives the saved values bit for bit."""
         self._restore(self.n_real)
 
     def raw(self) -> dict:

@@ -120,3 +120,37 @@ def test_f32_refuses_an_initial_lorentz_factor_it_cannot_represent(cli, tmp_path
     lines = r.stderr.strip().splitlines()
     assert r.returncode == 2 and len(lines) == 1 and "f32" in lines[0] and "f64" in lines[0], r.stderr
     assert not (tmp_path / "x").exists()
+
+
+@pytest.mark.parametrize("scene,sets", [
+    ("sod", {"n_left": "200", "n_right": "25"}),  # frozen buffers
+    ("jet2d", {"particles": "500"}),  # walls: ghosts, reordering by cell
+])
+def test_restore_last_good_gives_the_verified_state_bitwise(scene, sets, monkeypatch):
+    """The fault backup keeps only the fields that cannot be recomputed; after the particles have
+    moved and been reordered, restore_last_good gives back every carried field of the verified
+    state bit for bit (fluid primitives recovered again, frozen ones carried along)."""
+    from taichi_srsph import runner
+    from taichi_srsph.state import ParticleState
+
+    plan = runner.prepare(scene, sets, out=None, movie=False)
+    sim = runner.build(plan)
+    saved = {}
+    original = ParticleState.backup
+
+    def backup(self):
+        original(self)
+        saved["raw"] = self.raw()
+        saved["step"] = sim.step_count
+
+    monkeypatch.setattr(ParticleState, "backup", backup)
+    for _ in range(4):
+        sim.step()
+    want, step = saved["raw"], saved["step"]  # the backup of the last step
+    sim._bin()  # the next step's start: particles reordered by cell, ghosts rebuilt
+    now = sim.state.raw()
+    assert any(not np.array_equal(want[k], now[k]) for k in ("x", "pid", "n"))  # moved, reordered
+    assert sim.restore_last_good() and sim.step_count == step
+    got = sim.state.raw()
+    for k in want:
+        assert np.array_equal(got[k], want[k]), k
