@@ -106,9 +106,10 @@ class Grid:
                 self.order[m + 1] = v
 
     @ti.kernel
-    def _identity(self, count: ti.i32):
+    def _identity(self, x: ti.template(), count: ti.i32):
         for k in range(count):
             self.order[k] = k
+            self.cell_of[k] = self.flat(self.cell_coord(x[k]))  # the same cell as when binned
 
     @ti.kernel
     def _cell_hmax(self, h: ti.template(), count: ti.i32, ncells: ti.i32):
@@ -179,7 +180,7 @@ class Grid:
     def sort_particles(self, state, count: int):
         """Permute the first ``count`` particles of ``state`` into the grid's cell order."""
         state.permute(self.order, count)
-        self._identity(count)
+        self._identity(state.x, count)
 
     # ---- queries (inside kernels) -----------------------------------------------------------
     @ti.func
@@ -198,6 +199,14 @@ class Grid:
     def cell_range(self, c):
         f = self.flat(c)
         return self.start[f], self.start[f + 1]
+
+    @ti.func
+    def visit_key_less(self, a, b):
+        """Whether :meth:`gather` visits slot a before slot b: cells in increasing flat index (the
+        stencil loop runs the last axis fastest, as :meth:`flat` does), then slots in increasing
+        order within a cell.  Lists filled in visiting order are sorted by this key."""
+        ca, cb = self.cell_of[a], self.cell_of[b]
+        return ca < cb or (ca == cb and a < b)
 
     @ti.func
     def gather(self, xi, radius, body: ti.template(), i, ctx, acc):

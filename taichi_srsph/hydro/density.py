@@ -31,8 +31,9 @@ class Density:
         h, rc2 = ctx
         r = self.s.x[i] - self.s.x[j]
         r2 = r.dot(r)
-        if r2 < rc2 and sees(self.s, i, j):
-            acc += kernel.w(r2, h, self.dim)
+        if r2 < rc2:  # nested: Taichi's `and` evaluates both sides
+            if sees(self.s, i, j):
+                acc += kernel.w(r2, h, self.dim)
         return acc
 
     @ti.kernel

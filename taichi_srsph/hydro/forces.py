@@ -5,7 +5,8 @@ K_ij = W(r, √2hᵢ)/hᵢ² + W(r, √2hⱼ)/hⱼ² and V²ᵢⱼ = ½[V²ᵢ�
 
 Each unordered pair is solved once, in a canonical orientation (the lower slot is the "right"
 state), into a pair list: the pairs of particle i with partners j > i are counted, the counts
-scanned into offsets (:mod:`taichi_srsph.scan`), and each pair's P*V²K and v* stored in i's slice.
+scanned into offsets (:mod:`taichi_srsph.scan`), and each pair's P*V²K and v* stored in i's slice,
+in i's neighbour-visiting order (so the gather for j finds the pair in i's slice by bisection).
 Both members then read the same two numbers with opposite signs, so Σν**S** and Σνe are conserved
 to round-off for any Δt and any h.  Pairs are those within 3√2 max(hᵢ, hⱼ) with at least one
 fluid member that see each other (:func:`taichi_srsph.boundaries.sees`); the work of a pair with
@@ -75,10 +76,15 @@ class PairForces:
     def is_pair(self, i, j):
         """Symmetric pair criterion: within 3√2·max(hᵢ, hⱼ), at least one member is fluid, and
         each sees the other."""
+        # nested tests: Taichi's `and` evaluates both sides, and most candidates a neighbour loop
+        # visits fail the distance test
+        ok = False
         r = self.s.x[i] - self.s.x[j]
         rc = R_FORCE * ti.max(self.s.h[i], self.s.h[j])
-        return (r.dot(r) < rc * rc) and (self.s.kind[i] == FLUID or self.s.kind[j] == FLUID) and \
-            sees(self.s, i, j) and sees(self.s, j, i)
+        if r.dot(r) < rc * rc:
+            if self.s.kind[i] == FLUID or self.s.kind[j] == FLUID:
+                ok = sees(self.s, i, j) and sees(self.s, j, i)
+        return ok
 
     @ti.func
     def reach(self, i):
@@ -114,45 +120,55 @@ class PairForces:
     # ---- the three passes over i's partners -------------------------------------------------
     @ti.func
     def _count(self, i, j, ctx, c):
-        if j > i and self.is_pair(i, j):
-            c += 1
+        if j > i:
+            if self.is_pair(i, j):
+                c += 1
         return c
 
     @ti.func
     def _solve(self, i, j, ctx, m):
         dt, lists = ctx
-        if j > i and self.is_pair(i, j):
-            coef, v_star = self.pair(i, j, self.s.x[i] - self.s.x[j], dt)
-            lists.pj[m] = j
-            lists.pc[m] = coef
-            lists.pv[m] = v_star
-            m += 1
+        if j > i:
+            if self.is_pair(i, j):
+                coef, v_star = self.pair(i, j, self.s.x[i] - self.s.x[j], dt)
+                lists.pj[m] = j
+                lists.pc[m] = coef
+                lists.pv[m] = v_star
+                m += 1
         return m
 
     @ti.func
     def _gather(self, i, j, lists, acc):
-        if j != i and self.is_pair(i, j):
-            coef = 0.0
-            v_star = 0.0
-            sign = 1.0
-            rr = self.s.x[i] - self.s.x[j]
-            if j > i:
-                coef, v_star = lists.pc[acc.m], lists.pv[acc.m]
-                acc.m += 1
-            else:  # stored in j's slice: find i there
-                sign = -1.0
-                rr = self.s.x[j] - self.s.x[i]
-                q = self.poff[j]
-                end = q + self.npair[j]
-                while q < end and lists.pj[q] != i:
-                    q += 1
-                if q < end:
-                    coef, v_star = lists.pc[q], lists.pv[q]
-                else:  # cannot happen: the pair criterion is symmetric
-                    self.red_i[None] = i
-            for d in ti.static(range(self.dim)):
-                acc.fS[d] += sign * coef * rr[d]
-            acc.fe += sign * coef * v_star * ti.sqrt(rr.dot(rr))
+        if j != i:
+            if self.is_pair(i, j):
+                coef = 0.0
+                v_star = 0.0
+                sign = 1.0
+                rr = self.s.x[i] - self.s.x[j]
+                if j > i:
+                    coef, v_star = lists.pc[acc.m], lists.pv[acc.m]
+                    acc.m += 1
+                else:  # stored in j's slice, which is in j's visiting order: bisect for i
+                    sign = -1.0
+                    rr = self.s.x[j] - self.s.x[i]
+                    lo = self.poff[j]
+                    hi = lo + self.npair[j]
+                    while lo < hi:
+                        mid = lo + (hi - lo) // 2
+                        if self.g.visit_key_less(lists.pj[mid], i):
+                            lo = mid + 1
+                        else:
+                            hi = mid
+                    found = False
+                    if lo < self.poff[j] + self.npair[j]:
+                        found = lists.pj[lo] == i
+                    if found:
+                        coef, v_star = lists.pc[lo], lists.pv[lo]
+                    else:  # cannot happen: the pair criterion is symmetric
+                        self.red_i[None] = i
+                for d in ti.static(range(self.dim)):
+                    acc.fS[d] += sign * coef * rr[d]
+                acc.fe += sign * coef * v_star * ti.sqrt(rr.dot(rr))
         return acc
 
     @ti.kernel

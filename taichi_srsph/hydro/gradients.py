@@ -28,14 +28,15 @@ class Gradients:
         h_i, rc2 = ctx
         r = self.s.x[i] - self.s.x[j]
         r2 = r.dot(r)
-        if r2 < rc2 and j != i and sees(self.s, i, j):
-            dw = kernel.grad_w(r, h_i, ti.static(self.dim))
-            Vj = self.s.V[j]
-            acc.B += Vj * dw.outer_product(-r)
-            acc.gn += Vj * (self.s.n[j] - self.s.n[i]) * dw
-            acc.gp += Vj * (self.s.p[j] - self.s.p[i]) * dw
-            acc.gv += Vj * (self.s.vel[j] - self.s.vel[i]).outer_product(dw)
-            acc.gV += dw
+        if r2 < rc2 and j != i:  # nested: Taichi's `and` evaluates both sides
+            if sees(self.s, i, j):
+                dw = kernel.grad_w(r, h_i, ti.static(self.dim))
+                Vj = self.s.V[j]
+                acc.B += Vj * dw.outer_product(-r)
+                acc.gn += Vj * (self.s.n[j] - self.s.n[i]) * dw
+                acc.gp += Vj * (self.s.p[j] - self.s.p[i]) * dw
+                acc.gv += Vj * (self.s.vel[j] - self.s.vel[i]).outer_product(dw)
+                acc.gV += dw
         return acc
 
     @ti.kernel

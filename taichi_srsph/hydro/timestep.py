@@ -59,9 +59,10 @@ class TimeStep:
     def _approach(self, i, j, rc2, out):
         r = self.s.x[i] - self.s.x[j]
         r2 = r.dot(r)
-        if r2 < rc2 and j != i and sees(self.s, i, j):
-            dv = ti.Vector([self.s.vel[j][d] - self.s.vel[i][d] for d in range(self.dim)])
-            out = ti.max(out, dv.dot(r) / ti.sqrt(r2))
+        if r2 < rc2 and j != i:  # nested: Taichi's `and` evaluates both sides
+            if sees(self.s, i, j):
+                dv = ti.Vector([self.s.vel[j][d] - self.s.vel[i][d] for d in range(self.dim)])
+                out = ti.max(out, dv.dot(r) / ti.sqrt(r2))
         return out
 
     @ti.func
