@@ -252,8 +252,8 @@ def _random_states(rng, size, with_vt):
 def test_exact_against_reference(ti_f64, with_vt):
     """Random pairs (both wave kinds on each side, vacua included) against the host solver.
 
-    Measured (3000 pairs each): v^t = 0: |Δp*/p*| ≤ 1.2e-12, |Δv*| ≤ 1.5e-15;  v^t ≠ 0
-    (Gauss-Legendre quadrature, 10 nodes per ½ in φ): |Δp*/p*| ≤ 1.3e-12, |Δv*| ≤ 1.2e-15.
+    Measured (3000 pairs each): v^t = 0: |Δp*/p*| ≤ 7.1e-14, |Δv*| ≤ 1.4e-15;  v^t ≠ 0
+    (Gauss-Legendre quadrature, 10 nodes per ½ in φ): |Δp*/p*| ≤ 3.6e-13, |Δv*| ≤ 1.9e-15.
     The worst p* are near-vacuum pairs (p* ~ 1e-10 p_min), where p* is ill-conditioned
     (dS/d ln p ∝ c_s* → 0); v* stays at round-off.
     """
@@ -270,7 +270,7 @@ def test_exact_against_reference(ti_f64, with_vt):
     kinds = {(s.wave_l, s.wave_r) for s in stars if not s.vacuum}
     assert len(kinds) == 4 and 20 < vac.sum() < size // 5  # the sample exercises every branch
     assert np.all(p[vac] == 0.0) and np.all(p[~vac] > 0.0)
-    assert np.max(np.abs(p[~vac] / p_ref[~vac] - 1.0)) < 1e-10  # spec'd 1e-10; measured 1e-12
+    assert np.max(np.abs(p[~vac] / p_ref[~vac] - 1.0)) < 1e-10  # spec'd 1e-10; measured 3.6e-13
     assert np.max(np.abs(v[~vac] - v_ref[~vac])) < 1e-12  # measured 1.5e-15
     # in a vacuum v* lies between the two fronts (reference takes the same rapidity midpoint)
     assert np.max(np.abs(v[vac] - v_ref[vac])) < 1e-12
@@ -505,7 +505,8 @@ def test_root_finder_options(ti_f64):
     for key in ("two_rarefaction", "tight"):
         p_s, v_s, evals = out[key]
         assert np.array_equal(p_s == 0.0, vac)
-        # another path to the same root, within the 1.3e-12 of test_exact_against_reference
+        # another path to the same root, within the 1.3e-12 that tol 1e-12 and the two-rarefaction start
+        # gave against the host reference
         assert np.max(np.abs(p_s[~vac] / p_ref[~vac] - 1.0)) < 1.3e-12 and np.max(np.abs(v_s - v_ref)) < 3e-15
     # fewer evaluations than the two-rarefaction start, most of all on the weak half
     assert out["default"][2][:4000].mean() < out["two_rarefaction"][2][:4000].mean() - 0.8
