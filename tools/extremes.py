@@ -1,7 +1,7 @@
 """Stability at the extremes: the full table (issue "Stability at the extremes").
 
     python tools/extremes.py [--out docs/results/extremes.json] [--budget 150] [--only GROUP,...]
-                             [--table]
+                             [--set key=value ...] [--table]
 
 Groups (each row runs a scene in this process, f64 unless stated, with a wall-clock budget per
 run; a run that hits it is "stopped", which says it was still stable when the budget ran out):
@@ -124,7 +124,10 @@ def main():
     ap.add_argument("--budget", type=float, default=600.0, help="wall seconds per run")
     ap.add_argument("--only", default="", help="comma-separated groups")
     ap.add_argument("--table", action="store_true", help="print the README table from --out and exit")
+    ap.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
+                    help="numerics for every run (e.g. riemann=adaptive)")
     args = ap.parse_args()
+    common = dict(item.split("=", 1) for item in args.sets)
     data = {"rows": {}, "con2prim": None}
     if os.path.exists(args.out):
         with open(args.out) as fh:
@@ -149,6 +152,7 @@ def main():
         if (only and group not in only) or label in data["rows"]:
             continue
         print(f"{label} ...", file=sys.stderr, flush=True)
+        over = {**over, **common}
         row = {"group": group, "scene": scene, "overrides": over, **run_case(scene, over, args.budget)}
         data["rows"][label] = row
         save()
