@@ -116,7 +116,9 @@ def table(summary: dict) -> str:
             rel = ", ".join(f"{k} {100 * v:+.2f} %" for k, v in r["relative_to_exact"].items()
                             if v is not None and solver != "exact")
             cpu = r["cpu_seconds"]
-            speed = f"{t_ref / cpu:.2f}×" if cpu and t_ref and solver != "exact" else ""
+            ok = r["status"] == "completed"
+            speed = f"{t_ref / cpu:.2f}×" if ok and cpu and t_ref and solver != "exact" else ""
+            cpu = cpu if ok else None
             status = r["status"] if r["status"] == "completed" else f"{r['status']}: {r.get('message') or ''}"
             lines.append(f"| {case} | {solver} | {status} | {errs} | {rel or '–'} | "
                          f"{cpu:.0f} | {speed} |" if cpu else f"| {case} | {solver} | {status} | {errs} | "
