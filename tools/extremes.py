@@ -33,7 +33,7 @@ import time
 import numpy as np
 
 from taichi_srsph import backend, runner
-from taichi_srsph.config import ConfigError
+from taichi_srsph.config import ConfigError, parse_set_args
 
 
 def v_of_gamma(g: float) -> float:
@@ -127,7 +127,7 @@ def main():
     ap.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
                     help="numerics for every run (e.g. riemann=adaptive)")
     args = ap.parse_args()
-    common = dict(item.split("=", 1) for item in args.sets)
+    common = parse_set_args(args.sets)
     data = {"rows": {}, "con2prim": None}
     if os.path.exists(args.out):
         with open(args.out) as fh:

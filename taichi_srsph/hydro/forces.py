@@ -138,6 +138,25 @@ class PairForces:
         return m
 
     @ti.func
+    def _slot_of(self, j, i, lists):
+        """The slot of partner i in j's slice, or −1: the slice is in j's visiting order
+        (:meth:`Grid.visit_key_less`), so a bisection finds it."""
+        lo = self.poff[j]
+        end = lo + self.npair[j]
+        hi = end
+        while lo < hi:
+            mid = lo + (hi - lo) // 2
+            if self.g.visit_key_less(lists.pj[mid], i):
+                lo = mid + 1
+            else:
+                hi = mid
+        q = ti.cast(-1, self.offset_type)  # offsets may be 64-bit
+        if lo < end:
+            if lists.pj[lo] == i:
+                q = lo
+        return q
+
+    @ti.func
     def _gather(self, i, j, lists, acc):
         if j != i:
             if self.is_pair(i, j):
@@ -148,22 +167,12 @@ class PairForces:
                 if j > i:
                     coef, v_star = lists.pc[acc.m], lists.pv[acc.m]
                     acc.m += 1
-                else:  # stored in j's slice, which is in j's visiting order: bisect for i
+                else:  # stored in j's slice
                     sign = -1.0
                     rr = self.s.x[j] - self.s.x[i]
-                    lo = self.poff[j]
-                    hi = lo + self.npair[j]
-                    while lo < hi:
-                        mid = lo + (hi - lo) // 2
-                        if self.g.visit_key_less(lists.pj[mid], i):
-                            lo = mid + 1
-                        else:
-                            hi = mid
-                    found = False
-                    if lo < self.poff[j] + self.npair[j]:
-                        found = lists.pj[lo] == i
-                    if found:
-                        coef, v_star = lists.pc[lo], lists.pv[lo]
+                    q = self._slot_of(j, i, lists)
+                    if q >= 0:
+                        coef, v_star = lists.pc[q], lists.pv[q]
                     else:  # cannot happen: the pair criterion is symmetric
                         self.red_i[None] = i
                 for d in ti.static(range(self.dim)):
