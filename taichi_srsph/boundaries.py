@@ -255,7 +255,7 @@ class ImageBoundary:
         for g in range(g0, g1):
             i, k = s.src[g], s.tr[g]
             Rk = ti.cast(self.R[k], s.real)
-            for f in ti.static([s.e, s.nu, s.h, s.n, s.p, s.lorentz, s.V, s.N, s.H, s.cs, s.Vstar]):
+            for f in ti.static([s.e, s.nu, s.h, s.n, s.p, s.lorentz, s.V, s.N, s.H, s.cs]):
                 f[g] = f[i]
             s.vel[g] = self._rot_vel(Rk, s.vel[i], s.vdim)
             s.S[g] = self._rot_vel(Rk, s.S[i], s.vdim)

@@ -134,6 +134,9 @@ NUMERICS = {
     "dt_signal": Param(False, bool, "also limit Δt by the particle speed |v| (not in KIS25)"),
     "dt_frame": Param("lab", str, "Courant speed: lab = c_s (KIS25); comoving = sound speed relative to "
                       "the particle + neighbour approach speed (1D only)", choices=("lab", "comoving")),
+    "pair_block": Param(262144, int, "slots per block of the pair pass: the pair list holds one block's pairs "
+                        "(and those of its lower neighbours) at a time; the forces are the same bit for bit "
+                        "for every value (0 = one block)", lo=0),
     "precision": Param("f64", str, "floating-point precision", choices=("f32", "f64")),
     "arch": Param("cpu", str, "Taichi backend", choices=("cpu", "cuda", "vulkan", "auto")),
 }
@@ -166,6 +169,7 @@ class Numerics:
     h_max: float = 0.0
     dt_signal: bool = False
     dt_frame: str = "lab"
+    pair_block: int = 262144
     precision: str = "f64"
     arch: str = "cpu"
 

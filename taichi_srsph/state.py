@@ -41,9 +41,14 @@ CARRIED = {
 #: carried fields a fault backup keeps: the rest (v, n, P, γ, H, c_s) follow from them by the
 #: primitive recovery for fluid particles and never change for frozen ones
 RESTORED = ("x", "S", "e", "nu", "h", "kind", "pid", "V", "N")
+#: work fields that double as the reorder buffer of each carried field kind: the rates and
+#: gradients are written in every step before they are read (fluid particles' rates by the force
+#: pass, every real particle's gradients by the gradient pass; ``tr`` names the transform of
+#: ghost slots only), so a reorder, which comes before them, may overwrite them
+REORDER_BUFFERS = {"pos": "grad_n", "vel": "dS", "scalar": "de", "int": "tr"}
 #: per-step work fields
 WORK = {
-    "Vstar": "scalar", "dS": "vel", "de": "scalar", "grad_n": "pos", "grad_p": "pos",
+    "dS": "vel", "de": "scalar", "grad_n": "pos", "grad_p": "pos",
     "grad_V": "pos", "grad_v": "velgrad", "src": "int", "tr": "int", "gtr": "int", "imask": "mask",
 }
 
@@ -67,8 +72,9 @@ class ParticleState:
         shapes = {"scalar": (), "pos": (dim,), "vel": (vdim,), "velgrad": (vdim, dim), "int": (), "mask": ()}
         for name, kind in {**CARRIED, **WORK}.items():
             setattr(self, name, self._make(kind))
-        # one reorder buffer per field kind, shared by the fields of that kind (permuted in turn)
-        self._tmp = {kind: self._make(kind) for kind in sorted(set(CARRIED.values()))}
+        # one reorder buffer per field kind, shared by the fields of that kind (permuted in turn):
+        # work fields that hold nothing between steps (REORDER_BUFFERS)
+        self._tmp = {kind: getattr(self, name) for kind, name in REORDER_BUFFERS.items()}
         self._pairs = [(getattr(self, name), self._tmp[kind]) for name, kind in CARRIED.items()]
         # last verified state, kept on the device so that a fault can be reported from it: the
         # fields a restore cannot recompute (RESTORED); see restore_backup

@@ -47,7 +47,6 @@ class Density:
                 hs = cs_fac * self.s.h[i]
                 rc2 = (R_DENS * hs) ** 2
                 acc = self.g.gather(self.s.x[i], R_DENS * hs, self._w, i, (hs, rc2), 0.0)
-                self.s.Vstar[i] = 1.0 / acc
                 h_new = ti.min(self.num.eta * fmath.root(1.0 / acc, self.dim), self.h_max_abs[None])
                 ti.atomic_max(self.red[None], ti.abs(h_new / self.s.h[i] - 1.0))
                 self.s.h[i] = h_new

@@ -11,6 +11,14 @@ Both members then read the same two numbers with opposite signs, so Σν**S** an
 to round-off for any Δt and any h.  Pairs are those within 3√2 max(hᵢ, hⱼ) with at least one
 fluid member that see each other (:func:`taichi_srsph.boundaries.sees`); the work of a pair with
 a wall image is cancelled by its mirror partner, so static walls do no work.
+
+**Blocks.**  The pair list is the largest allocation of a run (≈ 27 pairs per particle in 2D).
+Particles are handled in blocks of ``pair_block`` consecutive slots (numerics key): the gather
+of block [a, b) needs the slices of its members and of every lower partner, i.e. of the slots
+[w, b) with w the lowest neighbour candidate of its fluid particles (found by the count pass).
+The list holds one such window at a time; the pairs of [w, a), solved with the block before, are
+solved again.  A pair's terms are a function of the pair alone, so every block size gives the
+same forces bit for bit; a run of at most ``pair_block`` slots is one block.
 """
 import taichi as ti
 
@@ -40,6 +48,10 @@ class PairList:
 class PairForces:
     def __init__(self, state, grid, numerics, gamma_ad: float, solver, reconstruction):
         self.s, self.g, self.num = state, grid, numerics
+        # slots per block of the pair pass (module docstring); 0: one block
+        self.block = int(numerics.pair_block) or state.capacity
+        n_blocks = -(-state.capacity // self.block)
+        self.block_lo = ti.field(ti.i32, shape=n_blocks)  # lowest neighbour candidate per block
         self.dim, self.vdim = state.dim, state.vdim
         self.gamma_ad = float(gamma_ad)
         self.solver = solver  # a ti.func with the registry's pair signature
@@ -57,8 +69,11 @@ class PairForces:
         self.poff = ti.field(self.offset_type, shape=state.capacity + 1)
         self.pair_scan = Scan(state.capacity, self.offset_type)
         self.Sums = ti.types.struct(fS=ti.types.vector(state.vdim, state.real), fe=state.real, m=self.offset_type)
+        # pairs of the largest block window, and of all windows together
+        self.window = ti.field(self.offset_type, shape=2)
         self.lists = None
         self.n_pairs = 0
+        self.n_solved = 0  # pairs solved in the last force pass (windows overlap: ≥ n_pairs)
 
     @property
     def pj(self):
@@ -120,9 +135,12 @@ class PairForces:
     # ---- the three passes over i's partners -------------------------------------------------
     @ti.func
     def _count(self, i, j, ctx, c):
+        """c = (pairs with partners j > i, lowest candidate slot)."""
         if j > i:
             if self.is_pair(i, j):
-                c += 1
+                c[0] += 1
+        else:
+            c[1] = ti.min(c[1], j)
         return c
 
     @ti.func
@@ -138,10 +156,10 @@ class PairForces:
         return m
 
     @ti.func
-    def _slot_of(self, j, i, lists):
-        """The slot of partner i in j's slice, or −1: the slice is in j's visiting order
-        (:meth:`Grid.visit_key_less`), so a bisection finds it."""
-        lo = self.poff[j]
+    def _slot_of(self, j, i, lists, base):
+        """The slot of partner i in j's slice (list position poff[j] − base), or −1: the slice
+        is in j's visiting order (:meth:`Grid.visit_key_less`), so a bisection finds it."""
+        lo = self.poff[j] - base
         end = lo + self.npair[j]
         hi = end
         while lo < hi:
@@ -157,7 +175,8 @@ class PairForces:
         return q
 
     @ti.func
-    def _gather(self, i, j, lists, acc):
+    def _gather(self, i, j, ctx, acc):
+        lists, base = ctx
         if j != i:
             if self.is_pair(i, j):
                 coef = 0.0
@@ -170,7 +189,7 @@ class PairForces:
                 else:  # stored in j's slice
                     sign = -1.0
                     rr = self.s.x[j] - self.s.x[i]
-                    q = self._slot_of(j, i, lists)
+                    q = self._slot_of(j, i, lists, base)
                     if q >= 0:
                         coef, v_star = lists.pc[q], lists.pv[q]
                     else:  # cannot happen: the pair criterion is symmetric
@@ -181,38 +200,68 @@ class PairForces:
         return acc
 
     @ti.kernel
-    def _count_pairs(self, count: ti.i32):
+    def _count_pairs(self, count: ti.i32, block: ti.i32):
+        for k in range((count + block - 1) // block):
+            self.block_lo[k] = k * block
         for i in range(count):
-            self.npair[i] = self.g.gather(self.s.x[i], self.reach(i), self._count, i, 0, 0)
+            c = self.g.gather(self.s.x[i], self.reach(i), self._count, i, 0, ti.Vector([0, i]))
+            self.npair[i] = c[0]
+            if self.s.kind[i] == FLUID:  # only fluid particles gather
+                if c[1] < (i // block) * block:
+                    ti.atomic_min(self.block_lo[i // block], c[1])
 
     @ti.kernel
-    def _solve_pairs(self, count: ti.i32, dt: float, lists: ti.template()):
-        """Riemann problem of every pair (i < j), stored at i's slice: j, P*V²K, v*."""
-        for i in range(count):
+    def _window(self, count: ti.i32, block: ti.i32):
+        """The pair counts of the largest block window [w, b) and of all (module docstring)."""
+        self.window[0] = 0
+        self.window[1] = 0
+        for k in range((count + block - 1) // block):
+            end = ti.min(count, (k + 1) * block)
+            m = self.poff[end] - self.poff[self.block_lo[k]]
+            ti.atomic_max(self.window[0], m)
+            ti.atomic_add(self.window[1], m)
+
+    @ti.kernel
+    def _solve_pairs(self, lo: ti.i32, hi: ti.i32, dt: float, lists: ti.template()):
+        """Riemann problem of every pair (i < j) of the slots [lo, hi), stored in i's slice
+        (list position poff[i] − poff[lo]): j, P*V²K, v*."""
+        base = self.poff[lo]
+        for i in range(lo, hi):
             self.g.gather(self.s.x[i], self.reach(i), self._solve, i, (ti.cast(dt, self.s.real), lists),
-                          self.poff[i])
+                          self.poff[i] - base)
 
     @ti.kernel
-    def _accumulate(self, count: ti.i32, lists: ti.template()):
-        """νᵢṠᵢ = Σⱼ P*V²K r_ij, νᵢėᵢ = Σⱼ P*v*|r_ij|V²K: each pair term read from the lower
-        slot's slice (the same numbers for i and j, with opposite signs: exact antisymmetry)."""
-        for i in range(count):
+    def _accumulate(self, lo: ti.i32, a: ti.i32, b: ti.i32, lists: ti.template()):
+        """νᵢṠᵢ = Σⱼ P*V²K r_ij, νᵢėᵢ = Σⱼ P*v*|r_ij|V²K for the slots [a, b): each pair term read
+        from the lower slot's slice (the same numbers for i and j, with opposite signs: exact
+        antisymmetry); the list holds the window [lo, b)."""
+        base = self.poff[lo]
+        for i in range(a, b):
             if self.s.kind[i] == FLUID:
-                zero = self.Sums(fS=ti.Vector.zero(self.s.real, self.vdim), fe=0.0, m=self.poff[i])
-                acc = self.g.gather(self.s.x[i], self.reach(i), self._gather, i, lists, zero)
+                zero = self.Sums(fS=ti.Vector.zero(self.s.real, self.vdim), fe=0.0, m=self.poff[i] - base)
+                acc = self.g.gather(self.s.x[i], self.reach(i), self._gather, i, (lists, base), zero)
                 self.s.dS[i] = acc.fS
                 self.s.de[i] = acc.fe
 
     def forces(self, count: int, dt: float):
         """Accumulate νᵢ dSᵢ/dt and νᵢ deᵢ/dt for fluid particles: count pairs, solve each
-        unordered pair once into the pair list, gather per particle."""
-        self._count_pairs(count)
+        unordered pair once into the pair list, gather per particle (block by block)."""
+        block = min(self.block, max(count, 1))
+        self._count_pairs(count, block)
         total = self.pair_scan.exclusive(self.npair, self.poff, count, total=True)
-        if self.lists is None or total > self.lists.capacity:
-            self.lists = PairList(padded(int(1.3 * total) + 1024), self.s.real)
-        self.n_pairs = total
-        self._solve_pairs(count, dt, self.lists)
+        blocks = [(0, 0, count)]
+        need = solved = total
+        if count > block:
+            lows = self.block_lo.to_numpy()
+            blocks = [(int(lows[k]), k * block, min(count, (k + 1) * block)) for k in range(-(-count // block))]
+            self._window(count, block)
+            need, solved = (int(v) for v in self.window.to_numpy())
+        if self.lists is None or need > self.lists.capacity:
+            self.lists = PairList(padded(int(1.3 * need) + 1024), self.s.real)
+        self.n_pairs, self.n_solved = total, solved
         self.red_i[None] = -1
-        self._accumulate(count, self.lists)
+        for w, a, b in blocks:
+            self._solve_pairs(w, b, dt, self.lists)
+            self._accumulate(w, a, b, self.lists)
         if self.red_i[None] >= 0:
             raise RuntimeError(f"pair list inconsistent at slot {self.red_i[None]} (neighbour reach too short)")

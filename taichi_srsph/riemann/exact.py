@@ -417,19 +417,22 @@ def make_solve_iter(tol=None, guess="linear"):
         du_l, d_l, du_r, d_r = 0.0, 0.0, 0.0, 0.0
         x_next = x_min
         first, probe, try_guess, vacuum = True, False, True, False
-        # two-rarefaction estimate with the cold-gas law φ ∝ p^κ, κ = 1/(2X) (cf. Toro's TRRS)
-        kappa = eos.isentrope_exponent(gamma_ad)
-        big_phi = sl[_PHI] + sr[_PHI] - 0.5 * eos.sound_speed_limit(gamma_ad) * s0
-        psi = (sl[_PHI] * fmath.exp(-kappa * (sl[_LNP] - x_min)) + sr[_PHI] * fmath.exp(-kappa * (sr[_LNP] - x_min)))
         guess = x_min
-        guess_ok = big_phi > 0.0 and psi > 0.0
-        if guess_ok:
-            guess = ti.min(x_min + (fmath.log(big_phi) - fmath.log(psi)) / kappa, x_max + MAX_NEWTON_STEP)
+        guess_ok = False
         no_vacuum = False
-        if ti.static(guess_option == "linear"):  # weak waves: the linearised star state instead
+        if ti.static(guess_option == "linear"):  # weak waves: the linearised star state
             lin_l, lin_r, lin_y, weak = _linear(sl, sr, vn_l, vn_r, gamma_ad, LINEAR_GUESS_MAX)
             if weak:
                 guess, guess_ok, no_vacuum = sl[_LNP] + lin_l, True, True
+        if not no_vacuum:
+            # two-rarefaction estimate with the cold-gas law φ ∝ p^κ, κ = 1/(2X) (cf. Toro's TRRS)
+            kappa = eos.isentrope_exponent(gamma_ad)
+            big_phi = sl[_PHI] + sr[_PHI] - 0.5 * eos.sound_speed_limit(gamma_ad) * s0
+            psi = (sl[_PHI] * fmath.exp(-kappa * (sl[_LNP] - x_min))
+                   + sr[_PHI] * fmath.exp(-kappa * (sr[_LNP] - x_min)))
+            guess_ok = big_phi > 0.0 and psi > 0.0
+            if guess_ok:
+                guess = ti.min(x_min + (fmath.log(big_phi) - fmath.log(psi)) / kappa, x_max + MAX_NEWTON_STEP)
         # a guess above p_min is evaluated first and Newton goes on from it: the p_min evaluation is
         # saved (weak waves take 2 evaluations, not 3); should an iterate fall below p_min, the
         # vacuum test S(−∞) ≥ 0 is made before it is evaluated

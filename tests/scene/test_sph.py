@@ -216,18 +216,23 @@ def test_sod_f32():
 
 
 # ---- every registry entry ---------------------------------------------------------------------
-REGISTRY = [("riemann", name) for name in sorted(riemann.SOLVERS)] + [
-    (key, choice) for key in ("interp", "recon", "switch", "dissipation") for choice in NUMERICS[key].choices]
+REGISTRY_KEYS = ("riemann", "interp", "recon", "switch", "dissipation")
+#: every choice other than the default, one run each; the defaults together in one run
+REGISTRY = [("riemann", name) for name in sorted(riemann.SOLVERS) if name != NUMERICS["riemann"].default] + [
+    (key, choice) for key in REGISTRY_KEYS[1:] for choice in NUMERICS[key].choices
+    if choice != NUMERICS[key].default] + [("defaults", None)]
 
 
-@pytest.mark.parametrize("key,choice", REGISTRY, ids=[f"{k}={c}" for k, c in REGISTRY])
+@pytest.mark.parametrize("key,choice", REGISTRY, ids=[f"{k}={c}" if c else k for k, c in REGISTRY])
 def test_numerics_registry_sod(key, choice):
     over = {"n_left": 200}
-    if choice != NUMERICS[key].default:
+    if choice is not None:
         over[key] = choice
     r = _run("sod", **over)
     assert r.summary["status"] == "completed"
-    assert r.summary["parameters"][key] == choice
+    for k in REGISTRY_KEYS:
+        want = choice if k == key else NUMERICS[k].default
+        assert r.summary["parameters"][k] == want, (k, want)
     for side in ("left", "right"):
         e = _plateau(r, side)
         # 200 | 25 particles: the right plateau holds 10 particles next to the contact;
