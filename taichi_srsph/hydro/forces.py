@@ -69,8 +69,7 @@ class PairForces:
         self.poff = ti.field(self.offset_type, shape=state.capacity + 1)
         self.pair_scan = Scan(state.capacity, self.offset_type)
         self.Sums = ti.types.struct(fS=ti.types.vector(state.vdim, state.real), fe=state.real, m=self.offset_type)
-        # pairs of the largest block window, and of all windows together
-        self.window = ti.field(self.offset_type, shape=2)
+        self.window = ti.field(self.offset_type, shape=n_blocks)  # pairs of each block's window
         self.lists = None
         self.n_pairs = 0
         self.n_solved = 0  # pairs solved in the last force pass (windows overlap: ≥ n_pairs)
@@ -212,14 +211,11 @@ class PairForces:
 
     @ti.kernel
     def _window(self, count: ti.i32, block: ti.i32):
-        """The pair counts of the largest block window [w, b) and of all (module docstring)."""
-        self.window[0] = 0
-        self.window[1] = 0
+        """The pair count of each block's window [w, b) (module docstring; no atomics: some
+        devices have no 64-bit ones)."""
         for k in range((count + block - 1) // block):
             end = ti.min(count, (k + 1) * block)
-            m = self.poff[end] - self.poff[self.block_lo[k]]
-            ti.atomic_max(self.window[0], m)
-            ti.atomic_add(self.window[1], m)
+            self.window[k] = self.poff[end] - self.poff[self.block_lo[k]]
 
     @ti.kernel
     def _solve_pairs(self, lo: ti.i32, hi: ti.i32, dt: float, lists: ti.template()):
@@ -255,7 +251,8 @@ class PairForces:
             lows = self.block_lo.to_numpy()
             blocks = [(int(lows[k]), k * block, min(count, (k + 1) * block)) for k in range(-(-count // block))]
             self._window(count, block)
-            need, solved = (int(v) for v in self.window.to_numpy())
+            sizes = self.window.to_numpy()[: len(blocks)]
+            need, solved = int(sizes.max()), int(sizes.sum())
         if self.lists is None or need > self.lists.capacity:
             self.lists = PairList(padded(int(1.3 * need) + 1024), self.s.real)
         self.n_pairs, self.n_solved = total, solved
