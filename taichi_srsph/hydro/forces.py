@@ -200,6 +200,8 @@ class PairForces:
 
     @ti.kernel
     def _count_pairs(self, count: ti.i32, block: ti.i32):
+        """npair[i] = the pairs (i, j > i); block_lo[k] = the lowest slot a fluid particle of block k
+        visits (at most the block's first slot)."""
         for k in range((count + block - 1) // block):
             self.block_lo[k] = k * block
         for i in range(count):
@@ -240,8 +242,9 @@ class PairForces:
                 self.s.de[i] = acc.fe
 
     def forces(self, count: int, dt: float):
-        """Accumulate νᵢ dSᵢ/dt and νᵢ deᵢ/dt for fluid particles: count pairs, solve each
-        unordered pair once into the pair list, gather per particle (block by block)."""
+        """Accumulate νᵢ dSᵢ/dt and νᵢ deᵢ/dt for fluid particles: count pairs, then block by
+        block solve each unordered pair of the block's window once into the pair list and gather
+        per particle of the block."""
         block = min(self.block, max(count, 1))
         self._count_pairs(count, block)
         total = self.pair_scan.exclusive(self.npair, self.poff, count, total=True)
