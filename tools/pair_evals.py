@@ -6,7 +6,7 @@ Runs the scene with ``riemann=exact_counted``: the registered exact solver's roo
 (:func:`taichi_srsph.riemann.exact.solve_iter`, in the exact solver's canonical orientation, so
 every p* and v* is the exact solver's bit for bit) plus a count, per pair solved, of its
 wave-curve evaluations, binned by the linearised wave strength s = max|x* − x_s| of the pair
-(:func:`taichi_srsph.riemann.exact._linear`; ln P units, the adaptive solver's switch variable).
+(:func:`taichi_srsph.riemann.adaptive.strength`; ln P units, the adaptive solver's switch variable).
 Prints and saves the share of pairs per strength bin and the distribution of evaluations in each,
 and the mean number of evaluations per pair.
 """
@@ -18,7 +18,7 @@ import taichi as ti
 
 from taichi_srsph import riemann, runner
 from taichi_srsph.config import parse_set_args
-from taichi_srsph.riemann import exact
+from taichi_srsph.riemann import adaptive, exact
 from taichi_srsph.riemann._pair import mirror_symmetric
 
 EDGES = (0.0, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2, 1e-1, float("inf"))
@@ -30,12 +30,7 @@ def _counted():
     @ti.func
     def core(n_l, p_l, vn_l, vt_l, n_r, p_r, vn_r, vt_r, gamma_ad):
         p, v, m = exact.solve_iter(n_l, p_l, vn_l, vt_l, n_r, p_r, vn_r, vt_r, gamma_ad)
-        sl = exact._side(n_l, p_l, vn_l, vt_l, -1.0, gamma_ad)
-        sr = exact._side(n_r, p_r, vn_r, vt_r, 1.0, gamma_ad)
-        d_l, d_r, y, weak = exact._linear(sl, sr, vn_l, vn_r, gamma_ad, 1e30)
-        s = 1e30
-        if weak:
-            s = ti.max(ti.abs(d_l), ti.abs(d_r))
+        s = adaptive.strength(n_l, p_l, vn_l, vt_l, n_r, p_r, vn_r, vt_r, gamma_ad)
         b = 0
         for k in ti.static(range(1, len(EDGES) - 1)):
             if s >= EDGES[k]:

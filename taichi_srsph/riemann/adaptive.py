@@ -72,18 +72,24 @@ def _make(theta: float):
 solve = register("adaptive", factory=lambda numerics: make(numerics.riemann_threshold))(make())
 
 
+@ti.func
+def strength(n_l, p_l, vn_l, vt_l, n_r, p_r, vn_r, vt_r, gamma_ad):
+    """The switch's wave strength max(|x* − x_L|, |x* − x_R|) of one pair (any orientation; 1e30
+    where it exceeds 1e30 or the linearised waves have no slope)."""
+    sl = _side(n_l, p_l, vn_l, vt_l, -1.0, gamma_ad)
+    sr = _side(n_r, p_r, vn_r, vt_r, 1.0, gamma_ad)
+    d_l, d_r, y, weak = _linear(sl, sr, vn_l, vn_r, gamma_ad, 1e30)
+    s = 1e30
+    if weak:
+        s = ti.max(ti.abs(d_l), ti.abs(d_r))
+    return s
+
+
 @ti.kernel
 def strength_batch(n_l: ti.types.ndarray(), p_l: ti.types.ndarray(), vn_l: ti.types.ndarray(),
                    vt_l: ti.types.ndarray(), n_r: ti.types.ndarray(), p_r: ti.types.ndarray(),
                    vn_r: ti.types.ndarray(), vt_r: ti.types.ndarray(), gamma_ad: float,
                    out: ti.types.ndarray()):
-    """Diagnostics: the switch's wave strength max(|x* − x_L|, |x* − x_R|) of each pair (pairs in
-    any orientation; 1e30 where it exceeds 1e30 or the linearised waves have no slope)."""
+    """Diagnostics: :func:`strength` of each pair."""
     for i in range(n_l.shape[0]):
-        sl = _side(n_l[i], p_l[i], vn_l[i], vt_l[i], -1.0, gamma_ad)
-        sr = _side(n_r[i], p_r[i], vn_r[i], vt_r[i], 1.0, gamma_ad)
-        d_l, d_r, y, weak = _linear(sl, sr, vn_l[i], vn_r[i], gamma_ad, 1e30)
-        s = 1e30
-        if weak:
-            s = ti.max(ti.abs(d_l), ti.abs(d_r))
-        out[i] = s
+        out[i] = strength(n_l[i], p_l[i], vn_l[i], vt_l[i], n_r[i], p_r[i], vn_r[i], vt_r[i], gamma_ad)
