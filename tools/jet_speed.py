@@ -26,9 +26,11 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from solver_trade import JET_KEYS, _get  # noqa: E402
 
+from taichi_srsph.study import child_env  # noqa: E402
+
 
 def _run(tree: str, scene: str, sets: list[str], out: str) -> dict:
-    env = {**os.environ, "PYTHONPATH": tree, "TI_SKIP_VERSION_CHECK": "ON"}
+    env = child_env(tree)  # that tree's package first on PYTHONPATH
     cmd = [sys.executable, "-m", "taichi_srsph", "scene", scene, "--out", out, "--quiet"]
     for s in sets:
         cmd += ["--set", s]
