@@ -19,22 +19,18 @@ import taichi as ti
 from . import backend
 
 FLUID, FROZEN, GHOST = 0, 1, 2
-#: allocations up to this many slots are rounded up to a power of four (:func:`padded`)
+#: allocations up to this many slots are rounded up to a power of two (:func:`padded`)
 SMALL = 1 << 14
 
 
 def padded(n: int) -> int:
-    """Slots to allocate for ``n``: the next power of four up to :data:`SMALL` (a few MB at most),
+    """Slots to allocate for ``n``: the next power of two up to :data:`SMALL` (a few MB at most),
     ``n`` itself above it.  Small runs of nearby sizes then have fields of equal shapes, and
     Taichi's offline cache, whose key includes the shapes of the fields a kernel touches, serves
-    them the same compiled kernels (the classes are wide, so that the small runs of a test suite
-    or a study share few of them); a large run pays no padding (a rerun of the same size still
+    them the same compiled kernels; a large run pays no padding (a rerun of the same size still
     finds its kernels)."""
     n = max(int(n), 1)
-    if n > SMALL:
-        return n
-    bits = (n - 1).bit_length()
-    return 1 << (bits + (bits & 1))
+    return 1 << (n - 1).bit_length() if n <= SMALL else n
 
 #: persistent per-particle fields (name → "scalar" | "pos" | "vel" | "int")
 CARRIED = {

@@ -95,18 +95,17 @@ def test_auto_runs_on_cpu_when_the_only_vulkan_device_is_emulated():
 
 
 def test_padded_allocations():
-    """Powers of four up to 2¹⁴ slots, exact above (no padding cost for large runs)."""
+    """Powers of two up to 2¹⁴ slots, exact above (no padding cost for large runs)."""
     from taichi_srsph.state import SMALL, padded
 
-    assert [padded(n) for n in (1, 2, 3, 17, 64, 65, 273, 1024, 1025, SMALL)] == [
-        1, 4, 4, 64, 64, 256, 1024, 1024, 4096, SMALL]
+    assert [padded(n) for n in (1, 2, 3, 273, 498, 512, 513, SMALL)] == [1, 2, 4, 512, 512, 512, 1024, SMALL]
     assert padded(SMALL + 1) == SMALL + 1 and padded(10 ** 6) == 10 ** 6
 
 
 _RUNS = """
 import sys
 from taichi_srsph import runner
-for n in sys.argv[1:]:  # sizes of one shape class: 40 and 48 → 69 and 78 slots, both padded to 256
+for n in sys.argv[1:]:  # sizes of one shape class: 40 and 48 → 69 and 78 slots, both padded to 128
     runner.run_scene("sod", {"n_left": int(n), "t_end": 0.005, "frames": 2}, quiet=True)
 """
 
