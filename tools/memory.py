@@ -7,8 +7,9 @@ For each size and precision a child process (one per row, so that peaks do not m
 Taichi on the CPU, builds the scene's Simulation and takes one step (the pair list is allocated in
 the first force pass), then reports
 
-* ``pairs``, ``pairs_solved`` and ``pair_capacity``: the pairs of the step, the pairs its force
-  pass solved (the block windows overlap, so some are solved twice) and the pair list's length;
+* ``pairs``, ``pairs_solved``, ``pairs_window`` and ``pair_capacity``: the pairs of the step, the
+  pairs its force pass solved (the block windows overlap, so some are solved twice), the pairs of
+  its largest window (what the pair list must hold) and the pair list's length;
 * ``fields``: every Taichi field reachable from ``sim.state`` (ParticleState), ``sim.grid`` (Grid),
   ``sim.hydro`` (Hydro: per-particle pair counts/offsets and the pair list ``pj, pc, pv``) and the
   boundary hooks, with shape, dtype and bytes; totals per owner, per real particle and per slot
@@ -121,6 +122,7 @@ def child(scene, n, precision):
     return {"scene": scene, "requested": n, "precision": precision, "fluid_particles": n_fluid,
             "real_particles": n_real, "capacity": sim.state.capacity, "total_slots_last_step": sim.state.n_total,
             "max_cells": sim.grid.max_cells, "pairs": sim.hydro.n_pairs, "pairs_solved": sim.hydro.pairs.n_solved,
+            "pairs_window": sim.hydro.pairs.n_window,
             "pair_block": plan.numerics.pair_block, "pair_capacity": sim.hydro.pair_capacity,
             "fields": fields, "field_bytes_by_owner": totals, "field_bytes_total": total,
             "field_bytes_per_real_particle": total / n_real,

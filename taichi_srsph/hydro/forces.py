@@ -73,6 +73,7 @@ class PairForces:
         self.lists = None
         self.n_pairs = 0
         self.n_solved = 0  # pairs solved in the last force pass (windows overlap: ≥ n_pairs)
+        self.n_window = 0  # pairs of its largest block window: what the pair list must hold
 
     @property
     def pj(self):
@@ -258,7 +259,7 @@ class PairForces:
             need, solved = int(sizes.max()), int(sizes.sum())
         if self.lists is None or need > self.lists.capacity:
             self.lists = PairList(padded(int(1.3 * need) + 1024), self.s.real)
-        self.n_pairs, self.n_solved = total, solved
+        self.n_pairs, self.n_solved, self.n_window = total, solved, need
         self.red_i[None] = -1
         for w, a, b in blocks:
             self._solve_pairs(w, b, dt, self.lists)

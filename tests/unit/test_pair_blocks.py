@@ -21,10 +21,10 @@ def test_blocks_give_the_one_block_forces_bitwise(scene, sets, ti_f64):
     many, got = _steps(scene, {**sets, "pair_block": "61"}, 3)
     pairs = many.hydro.pairs
     assert pairs.n_pairs == one.hydro.pairs.n_pairs
-    # several windows, which overlap: some pairs are solved twice, and the list holds less
+    # several windows, which overlap: some pairs are solved twice, and the list holds fewer
     assert -(-many.state.n_total // 61) >= 4
     assert pairs.n_solved > pairs.n_pairs
-    assert pairs.lists.capacity < one.hydro.pairs.lists.capacity
+    assert one.hydro.pairs.n_window == pairs.n_pairs and pairs.n_window < pairs.n_pairs
     for k in want:
         assert np.array_equal(got[k], want[k]), k
     for k in ("dS", "de"):  # the last force pass itself
