@@ -209,6 +209,18 @@ class Grid:
         return ca < cb or (ca == cb and a < b)
 
     @ti.func
+    def lowest_slot(self, xi, radius, i):
+        """The lowest slot :meth:`gather` would visit from xi within ``radius`` (i if lower): each
+        cell's slice of ``order`` is sorted by slot, so its first entry is the cell's lowest."""
+        low = i
+        lo, hi = self.stencil(xi, radius)
+        for c in ti.grouped(ti.ndrange(*[(lo[d], hi[d] + 1) for d in ti.static(range(self.dim))])):
+            a, b = self.cell_range(c)
+            if b > a:
+                low = ti.min(low, self.order[a])
+        return low
+
+    @ti.func
     def gather(self, xi, radius, body: ti.template(), i, ctx, acc):
         """The neighbour loop of every pass: ``acc = body(i, j, ctx, acc)`` for each particle j in
         the cells within ``radius`` of ``xi`` (i's position), cell by cell and, within a cell, by

@@ -133,7 +133,7 @@ def lists(sim) -> dict:
     s, g, hy = sim.state, sim.grid, sim.hydro.pairs
     sim._bin()
     ncells = int(np.prod(g.shape))
-    hy._count_pairs(s.n_total, max(s.n_total, 1))
+    hy._count_pairs(s.n_total)
     total = hy.pair_scan.exclusive(hy.npair, hy.poff, s.n_total, total=True)
     out = {"order": g.order.to_numpy()[: s.n_total], "start": g.start.to_numpy()[: ncells + 1],
            "src": s.src.to_numpy()[s.n_real: s.n_total], "tr": s.tr.to_numpy()[s.n_real: s.n_total],

@@ -15,7 +15,7 @@ a wall image is cancelled by its mirror partner, so static walls do no work.
 **Blocks.**  The pair list is the largest allocation of a run (≈ 27 pairs per particle in 2D).
 Particles are handled in blocks of ``pair_block`` consecutive slots (numerics key): the gather
 of block [a, b) needs the slices of its members and of every lower partner, i.e. of the slots
-[w, b) with w the lowest neighbour candidate of its fluid particles (found by the count pass).
+[w, b) with w the lowest neighbour candidate of its fluid particles (:meth:`Grid.lowest_slot`).
 The list holds one such window at a time; the pairs of [w, a), solved with the block before, are
 solved again.  A pair's terms are a function of the pair alone, so every block size gives the
 same forces bit for bit; a run of at most ``pair_block`` slots is one block.
@@ -135,12 +135,9 @@ class PairForces:
     # ---- the three passes over i's partners -------------------------------------------------
     @ti.func
     def _count(self, i, j, ctx, c):
-        """c = (pairs with partners j > i, lowest candidate slot)."""
         if j > i:
             if self.is_pair(i, j):
-                c[0] += 1
-        else:
-            c[1] = ti.min(c[1], j)
+                c += 1
         return c
 
     @ti.func
@@ -200,17 +197,21 @@ class PairForces:
         return acc
 
     @ti.kernel
-    def _count_pairs(self, count: ti.i32, block: ti.i32):
-        """npair[i] = the pairs (i, j > i); block_lo[k] = the lowest slot a fluid particle of block k
-        visits (at most the block's first slot)."""
+    def _count_pairs(self, count: ti.i32):
+        for i in range(count):
+            self.npair[i] = self.g.gather(self.s.x[i], self.reach(i), self._count, i, 0, 0)
+
+    @ti.kernel
+    def _block_lows(self, count: ti.i32, block: ti.i32):
+        """block_lo[k] = the lowest slot a fluid particle of block k visits (at most the block's
+        first slot)."""
         for k in range((count + block - 1) // block):
             self.block_lo[k] = k * block
         for i in range(count):
-            c = self.g.gather(self.s.x[i], self.reach(i), self._count, i, 0, ti.Vector([0, i]))
-            self.npair[i] = c[0]
             if self.s.kind[i] == FLUID:  # only fluid particles gather
-                if c[1] < (i // block) * block:
-                    ti.atomic_min(self.block_lo[i // block], c[1])
+                low = self.g.lowest_slot(self.s.x[i], self.reach(i), i)
+                if low < (i // block) * block:
+                    ti.atomic_min(self.block_lo[i // block], low)
 
     @ti.kernel
     def _window(self, count: ti.i32, block: ti.i32):
@@ -247,11 +248,12 @@ class PairForces:
         block solve each unordered pair of the block's window once into the pair list and gather
         per particle of the block."""
         block = min(self.block, max(count, 1))
-        self._count_pairs(count, block)
+        self._count_pairs(count)
         total = self.pair_scan.exclusive(self.npair, self.poff, count, total=True)
         blocks = [(0, 0, count)]
         need = solved = total
         if count > block:
+            self._block_lows(count, block)
             lows = self.block_lo.to_numpy()
             blocks = [(int(lows[k]), k * block, min(count, (k + 1) * block)) for k in range(-(-count // block))]
             self._window(count, block)
