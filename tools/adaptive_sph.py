@@ -5,7 +5,8 @@
                                  [--out docs/results/adaptive_sph.json]
 
 Cases (``--only`` picks): ``sod`` at n_left = 800, ``tangential`` (v^t_L = v^t_R = 0.9) at
-400 | 400, ``sod2d`` at 3000 particles, ``strong_blast`` at its default 900 | 900, each with
+400 | 400, ``sod2d`` at 3000 particles, ``strong_blast`` at its default 900 | 900, ``ultra_shock`` with
+v_l = 0.99999 at its default 1000 | 1000, each with
 ``riemann=exact`` and ``riemann=adaptive`` at every threshold.  Per run:
 the scene's L1 errors (volume-weighted, against the exact solution), the star-plateau median errors,
 and from :meth:`Simulation.profile` the median and total wall and process CPU time (all threads)
@@ -30,7 +31,7 @@ from taichi_srsph.simulation import Simulation
 
 VARIANTS = ((1e-12, "two_rarefaction"), (1e-8, "two_rarefaction"))  # exact-solver options, rows exact_tol..._...
 CASES = {"sod": {"n_left": 800}, "tangential": {"n_left": 400, "n_right": 400},
-         "sod2d": {"particles": 3000}, "strong_blast": {}}
+         "sod2d": {"particles": 3000}, "strong_blast": {}, "ultra_shock": {"vx_l": 0.99999}}
 
 
 class _Profiled(Simulation):

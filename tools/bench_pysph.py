@@ -7,8 +7,9 @@
 What is compared
 ----------------
 *Ours*: the ``sod2d`` scene (relativistic Sod, KIS25 test 6) with ``particles=N`` and the default
-numerics (exact SR solver with tangential velocities, linear V² interpolation, MUSCL + I02
-half-step, C_CFL = 0.3), plus every other solver in ``taichi_srsph.riemann.SOLVERS``.  It has
+numerics (linear V² interpolation, MUSCL with the Hancock half-step predictor, C_CFL = 0.3) with
+each pair solver of ``--solvers`` (``auto``: every solver in ``taichi_srsph.riemann.SOLVERS``,
+the default one first).  It has
 periodic images in y and frozen buffer columns beyond both x ends (not counted as particles).
 
 *PySPH*: ``pysph.sph.scheme.GSPHScheme`` (Newtonian Godunov SPH, Inutsuka 2002, as in PySPH's
@@ -231,10 +232,12 @@ def main():
         return
 
     from taichi_srsph import riemann
+    from taichi_srsph.config import NUMERICS
     solvers = list(riemann.SOLVERS) if args.solvers == "auto" else args.solvers.split(",")
-    if "exact" in solvers:  # default numerics first
-        solvers.remove("exact")
-        solvers.insert(0, "exact")
+    default = NUMERICS["riemann"].default
+    if default in solvers:  # default numerics first
+        solvers.remove(default)
+        solvers.insert(0, default)
     sizes = [int(float(s)) for s in args.sizes.split(",")]
     steps_list = [int(s) for s in args.steps.split(",")]
     threads_list = [int(t) for t in args.threads.split(",")]

@@ -1,11 +1,15 @@
 """The pair solvers' accuracy against cost on the cases that decide the default solver.
 
-    python tools/solver_trade.py --run [--only CASE,...]   # the tradeoff studies (hours on 2 cores)
+    python tools/solver_trade.py --run [--only CASE,...] [--solvers exact,adaptive] [--set KEY=VALUE ...]
+                                 [--root docs/studies]           # the tradeoff studies (hours on 2 cores)
     python tools/solver_trade.py [--root docs/studies] [--out docs/results/solver_trade.json]
 
 ``--run`` runs one ``tradeoff`` study per case into ``ROOT/solvers_CASE`` (``tradeoff.csv``,
 ``tradeoff.json``, ``tradeoff.png``: error against run time with the Pareto front); a study
-already there keeps its finished rows.  Without ``--run`` the studies found are summarised: per
+already there keeps its finished rows.  ``--solvers`` runs a subset of each case's solvers and
+``--set`` fixes a numerics key for every run of the study (``--set riemann_threshold=0.01
+--solvers exact,adaptive --root docs/studies/theta_0.01``: the adaptive solver at another
+threshold beside the exact one; the other solvers ignore the key).  Without ``--run`` the studies found are summarised: per
 case and solver the status, the errors (1D tubes: volume-weighted L1 of n, P, vˣ, vᵗ against the
 exact solution and the star-plateau errors of p*; the jet: its diagnostics against the steady
 throat state), CPU seconds of the run, and each error relative to the ``exact`` row of the same
@@ -130,6 +134,9 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--run", action="store_true", help="run the tradeoff studies first")
     ap.add_argument("--only", default="", help="comma-separated cases")
+    ap.add_argument("--solvers", default="", help="with --run: comma-separated subset of the solvers")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="with --run: a numerics key fixed for every run")
     ap.add_argument("--root", default=os.path.join(ROOT, "docs", "studies"))
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "results", "solver_trade.json"))
     args = ap.parse_args()
@@ -138,9 +145,11 @@ def main():
         for case, (scene, sets, metric, solvers) in CASES.items():
             if only and case not in only:
                 continue
+            if args.solvers:
+                solvers = ",".join(s for s in solvers.split(",") if s in args.solvers.split(","))
             cmd = [sys.executable, "-m", "taichi_srsph", "tradeoff", scene, "--vary", f"riemann={solvers}",
                    "--metric", metric, "--out", os.path.join(args.root, f"solvers_{case}"), "--quiet"]
-            for s in sets:
+            for s in sets + args.set:
                 cmd += ["--set", s]
             print(" ".join(cmd[1:]), file=sys.stderr, flush=True)
             subprocess.run(cmd, check=False)
