@@ -247,7 +247,7 @@ class PairForces:
         """Accumulate νᵢ dSᵢ/dt and νᵢ deᵢ/dt for fluid particles: count pairs, then block by
         block solve each unordered pair of the block's window once into the pair list and gather
         per particle of the block."""
-        block = min(self.block, max(count, 1))
+        block = self.block
         self._count_pairs(count)
         total = self.pair_scan.exclusive(self.npair, self.poff, count, total=True)
         blocks = [(0, 0, count)]
