@@ -21,7 +21,7 @@ import taichi as ti
 
 from . import backend
 from .scan import Scan
-from .state import padded
+from .state import CELLS_SMALL, padded
 
 
 @ti.data_oriented
@@ -31,7 +31,7 @@ class Grid:
         # at most max_cells cells are used (the cell size grows until they suffice); the cell
         # fields hold padded(max_cells) so that nearby sizes share field shapes (state.padded)
         self.max_cells = int(max_cells or max(64, 2 * capacity))
-        cells = padded(self.max_cells)
+        cells = padded(self.max_cells, CELLS_SMALL)
         real = backend.real()
         self.cell_of = ti.field(ti.i32, shape=capacity)
         self.order = ti.field(ti.i32, shape=capacity)

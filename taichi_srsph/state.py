@@ -21,16 +21,21 @@ from . import backend
 FLUID, FROZEN, GHOST = 0, 1, 2
 #: allocations up to this many slots are rounded up to a power of two (:func:`padded`)
 SMALL = 1 << 14
+#: the same bound for what grows with the slots of a run: the neighbour grid's cell fields (two
+#: cells per slot) and the pair list (up to ~50 pairs per slot in 3D with its 30 % headroom), so
+#: that every run whose particle slots are padded has padded cells and pair list as well
+CELLS_SMALL = 2 * SMALL
+PAIRS_SMALL = 64 * SMALL
 
 
-def padded(n: int) -> int:
-    """Slots to allocate for ``n``: the next power of two up to :data:`SMALL` (a few MB at most),
-    ``n`` itself above it.  Small runs of nearby sizes then have fields of equal shapes, and
-    Taichi's offline cache, whose key includes the shapes of the fields a kernel touches, serves
-    them the same compiled kernels; a large run pays no padding (a rerun of the same size still
-    finds its kernels)."""
+def padded(n: int, limit: int = SMALL) -> int:
+    """Slots to allocate for ``n``: the next power of two up to ``limit`` (:data:`SMALL` for
+    particle slots: a few MB at most), ``n`` itself above it.  Small runs of nearby sizes then have
+    fields of equal shapes, and Taichi's offline cache, whose key includes the shapes of the fields
+    a kernel touches, serves them the same compiled kernels; a large run pays no padding (a rerun
+    of the same size still finds its kernels)."""
     n = max(int(n), 1)
-    return 1 << (n - 1).bit_length() if n <= SMALL else n
+    return 1 << (n - 1).bit_length() if n <= limit else n
 
 #: persistent per-particle fields (name → "scalar" | "pos" | "vel" | "int")
 CARRIED = {

@@ -25,7 +25,7 @@ import taichi as ti
 from .. import backend, kernel
 from ..boundaries import sees
 from ..scan import Scan
-from ..state import FLUID, padded
+from ..state import FLUID, PAIRS_SMALL, padded
 from .standard import StandardPairs
 
 R_FORCE = kernel.CUTOFF["force"]
@@ -260,7 +260,7 @@ class PairForces:
             sizes = self.window.to_numpy()[: len(blocks)]
             need, solved = int(sizes.max()), int(sizes.sum())
         if self.lists is None or need > self.lists.capacity:
-            self.lists = PairList(padded(int(1.3 * need) + 1024), self.s.real)
+            self.lists = PairList(padded(int(1.3 * need) + 1024, PAIRS_SMALL), self.s.real)
         self.n_pairs, self.n_solved, self.n_window = total, solved, need
         self.red_i[None] = -1
         for w, a, b in blocks:
