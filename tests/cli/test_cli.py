@@ -1,7 +1,8 @@
 """The command line (docs/design.md §2): scene list, refusal of bad input, and the outputs of a run.
 
-Every call is a subprocess of ``python -m taichi_srsph`` with the repository on PYTHONPATH, as a
-user would run it from a checkout."""
+Every run is a subprocess of ``python -m taichi_srsph`` with the repository on PYTHONPATH, as a
+user would run it from a checkout; the refusals of bad input, all decided before Taichi starts,
+call the command's entry point in this process (and one of them as a subprocess)."""
 import json
 import os
 import subprocess
@@ -84,17 +85,37 @@ BAD = [
 ]
 
 
-@pytest.mark.parametrize("args,words", BAD, ids=[" ".join(a[1:]) for a, _ in BAD])
-def test_bad_input_is_refused_before_anything_is_written(cli, tmp_path, args, words):
-    out = tmp_path / "run"
-    r = cli(*args, "--out", out)
-    assert r.returncode == 2, (r.returncode, r.stderr)
-    lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1, r.stderr  # one line, no traceback
+def _refused(code, stdout, stderr, out, words):
+    assert code == 2, (code, stderr)
+    lines = stderr.strip().splitlines()
+    assert len(lines) == 1, stderr  # one line, no traceback
     for w in words:
         assert w in lines[0], (w, lines[0])
     assert not out.exists()  # nothing written, not even the directory
-    assert r.stdout == ""
+    assert stdout == ""
+
+
+@pytest.mark.parametrize("args,words", BAD, ids=[" ".join(a[1:]) for a, _ in BAD])
+def test_bad_input_is_refused_before_anything_is_written(tmp_path, capsys, args, words):
+    """Each refusal through the command's own entry point, in this process (every one is decided
+    before Taichi starts); the subprocess test below checks that ``python -m`` gives the same."""
+    from taichi_srsph import cli as command
+
+    out = tmp_path / "run"
+    try:
+        code = command.main([*args, "--out", str(out)])
+    except SystemExit as exit_:  # what argparse would raise
+        code = exit_.code
+    got = capsys.readouterr()
+    _refused(code, got.out, got.err, out, words)
+
+
+def test_bad_input_is_refused_by_the_installed_command(cli, tmp_path):
+    """``python -m taichi_srsph`` in a subprocess, as a user types it: exit status 2, the one line."""
+    args, words = BAD[1]
+    out = tmp_path / "run"
+    r = cli(*args, "--out", out)
+    _refused(r.returncode, r.stdout, r.stderr, out, words)
 
 
 # ---- a small 1D run ---------------------------------------------------------------------------
@@ -180,7 +201,7 @@ def test_run_writes_profiles_and_movie(sod_run):
 
 def test_no_movie_writes_no_movie(cli, tmp_path):
     out = tmp_path / "run"
-    r = cli("scene", "sod", "--set", "n_left=50", "--t-end", "0.05", "--no-movie", "--quiet", "--out", out)
+    r = cli("scene", "sod", "--set", "n_left=100", "--t-end", "0.05", "--no-movie", "--quiet", "--out", out)
     assert r.returncode == 0, r.stderr
     assert not (out / "movie.mp4").exists()
     assert (out / "summary.json").exists() and (out / "profiles.png").exists()

@@ -35,7 +35,7 @@ def _run(cli, tmp_path_factory, name, *sets):
 
 @pytest.fixture(scope="module")
 def vacuum1d(cli, tmp_path_factory):
-    return _run(cli, tmp_path_factory, "vacuum1d", "--set", "particles=100", "--t-end", "0.1")
+    return _run(cli, tmp_path_factory, "vacuum1d", "--set", "particles=200", "--t-end", "0.1")
 
 
 @pytest.fixture(scope="module")

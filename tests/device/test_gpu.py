@@ -202,26 +202,28 @@ def test_compare_lists_backends_and_checks_cpu_determinism(cli, tmp_path):
     """``compare``: backends this machine lacks are listed, not errors; the GPU rows carry their
     differences from cpu; two cpu-f64 runs agree bit for bit; f32 stays close to f64.  jet2d at
     the size and step count of device_checks.py, in this module (one xdist worker, after the
-    device children), so that its runs find their kernels in Taichi's offline cache."""
+    device children), so that its runs find their kernels in Taichi's offline cache.  The GPU
+    rows run in f32 only (``--precision f32``: compare always adds the cpu-f64 reference): the
+    device's f64 path on this scene is test_scenes_agree_with_cpu's, and on lavapipe an f64 row
+    costs as much as the rest of the command."""
     out = tmp_path / "cmp"
     steps = dc.STEPS
     r = cli("compare", "jet2d", "--set", f"particles={dc.SCENES['jet2d']['particles']}", "--steps", steps,
-            "--archs", "cpu,cuda,vulkan", "--precision", "f32,f64", "--out", out, timeout=900)
+            "--archs", "cpu,cuda,vulkan", "--precision", "f32", "--out", out, timeout=900)
     assert r.returncode == 0, r.stderr
     res = json.load(open(out / "compare.json"))
     assert res["cpu_f64_bitwise"] is True  # deterministic neighbour order and summation
     rows = {row["label"]: row for row in res["rows"]}
+    assert set(rows) == {"cpu-f64", "cpu-f64#2", "cpu-f32", "cuda-f32", "vulkan-f32"}, sorted(rows)
     for arch in ("cuda", "vulkan"):
-        for prec in ("f32", "f64"):
-            row = rows[f"{arch}-{prec}"]
-            if not backend.probe(arch):
-                assert row["status"] == "unavailable"
-                continue
-            assert row["status"] == "stopped" and row["device"] == backend.device(arch).name, row
-            d = row["difference_from_cpu_f64"]
-            assert all(d[k]["median_rel"] <= (1e-12 if prec == "f64" else 1e-5) for k in d), d
-            if prec == "f32":
-                assert "difference_from_cpu_same_precision" in row
+        row = rows[f"{arch}-f32"]
+        if not backend.probe(arch):
+            assert row["status"] == "unavailable"
+            continue
+        assert row["status"] == "stopped" and row["device"] == backend.device(arch).name, row
+        d = row["difference_from_cpu_f64"]
+        assert all(d[k]["median_rel"] <= 1e-5 for k in d), d
+        assert "difference_from_cpu_same_precision" in row
     f32 = rows["cpu-f32"]
     assert f32["status"] == "stopped" and f32["steps"] == steps
     d = f32["difference_from_cpu_f64"]
