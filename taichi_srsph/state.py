@@ -22,8 +22,8 @@ FLUID, FROZEN, GHOST = 0, 1, 2
 #: allocations up to this many slots are rounded up to a power of two (:func:`padded`)
 SMALL = 1 << 14
 #: the same bound for what grows with the slots of a run: the neighbour grid's cell fields (two
-#: cells per slot) and the pair list (up to ~50 pairs per slot in 3D with its 30 % headroom), so
-#: that every run whose particle slots are padded has padded cells and pair list as well
+#: cells per slot) and the pair list (tens of pairs per slot), so that a run whose particle slots
+#: are padded has padded cells and, up to 64 pairs per slot, a padded pair list as well
 CELLS_SMALL = 2 * SMALL
 PAIRS_SMALL = 64 * SMALL
 
