@@ -1,8 +1,9 @@
 """The command line (docs/design.md §2): scene list, refusal of bad input, and the outputs of a run.
 
 Every run is a subprocess of ``python -m taichi_srsph`` with the repository on PYTHONPATH, as a
-user would run it from a checkout; the refusals of bad input, all decided before Taichi starts,
-call the command's entry point in this process (and one of them as a subprocess)."""
+user would run it from a checkout; the refusals of bad input decided before Taichi starts
+call the command's entry point in this process (one of them, and those decided after Taichi
+starts, as subprocesses)."""
 import json
 import os
 import subprocess
@@ -80,6 +81,10 @@ BAD = [
     (["scene", "sod", "--set", "recon=weno"], ["recon", "muscl, first"]),
     (["scene", "sod", "--arch", "tpu"], ["arch", "cpu"]),
     (["scene", "sod", "--set", "snapshots=-1"], ["snapshots", ">= 0"]),
+]
+# refusals decided after Taichi has started (the set-up must be built to find them): each runs as
+# a subprocess, so that it does not initialise Taichi in the test process
+BAD_AFTER_INIT = [
     (["scene", "ultra_shock", "--precision", "f32", "--set", "n_left=20", "--set", "n_right=20"],
      ["f32", "Lorentz", "f64"]),  # a combination that cannot work
 ]
@@ -97,7 +102,7 @@ def _refused(code, stdout, stderr, out, words):
 
 @pytest.mark.parametrize("args,words", BAD, ids=[" ".join(a[1:]) for a, _ in BAD])
 def test_bad_input_is_refused_before_anything_is_written(tmp_path, capsys, args, words):
-    """Each refusal through the command's own entry point, in this process (every one is decided
+    """Each refusal through the command's own entry point, in this process (each of BAD is decided
     before Taichi starts); the subprocess test below checks that ``python -m`` gives the same."""
     from taichi_srsph import cli as command
 
@@ -110,9 +115,10 @@ def test_bad_input_is_refused_before_anything_is_written(tmp_path, capsys, args,
     _refused(code, got.out, got.err, out, words)
 
 
-def test_bad_input_is_refused_by_the_installed_command(cli, tmp_path):
+@pytest.mark.parametrize("args,words", [BAD[1], *BAD_AFTER_INIT],
+                         ids=[" ".join(a[1:]) for a, _ in [BAD[1], *BAD_AFTER_INIT]])
+def test_bad_input_is_refused_through_python_m(cli, tmp_path, args, words):
     """``python -m taichi_srsph`` in a subprocess, as a user types it: exit status 2, the one line."""
-    args, words = BAD[1]
     out = tmp_path / "run"
     r = cli(*args, "--out", out)
     _refused(r.returncode, r.stdout, r.stderr, out, words)
