@@ -44,6 +44,42 @@ def robust_scatter(values, exact: float) -> float | None:
     return float(MAD_TO_SIGMA * np.median(np.abs(f - np.median(f))) / abs(exact))
 
 
+#: the trend removed by :func:`detrended_scatter`: its degree, and the refits that leave out
+#: values more than TREND_CLIP robust standard deviations from it
+TREND_DEGREE = 2
+TREND_PASSES = 5
+TREND_CLIP = 3.0
+
+
+def detrended_scatter(xi, values, exact: float, degree: int = TREND_DEGREE) -> float | None:
+    """Robust scatter (:func:`robust_scatter`) of f about its least-squares polynomial of
+    ``degree`` in ξ over the same particles (refitted without the values beyond TREND_CLIP robust
+    standard deviations, so that a few particles of a smeared contact do not bend it): the
+    particle-scale noise without a smooth profile across the window, taken over the values the
+    last fit kept.  A plateau that has not yet converged to the self-similar state (a ramp
+    or a bend in n across a shell) raises the scatter of f but not this.  Waves (the sound waves an
+    unstable step grows) pass through the fit the more fully the shorter they are: a wave a third
+    of the window long keeps 90 % of its scatter, a sixth 98 %, one as long as the window about
+    half.  None for fewer than ``degree`` + 3 values or exact = 0."""
+    xi, f = np.asarray(xi, dtype=float), np.asarray(values, dtype=float)
+    if f.size < degree + 3 or exact == 0:
+        return None
+    centre, half = 0.5 * (xi.max() + xi.min()), 0.5 * (xi.max() - xi.min()) or 1.0
+    u = (xi - centre) / half  # a well-conditioned abscissa on [-1, 1]
+    # start from the values within TREND_CLIP robust standard deviations of their median
+    keep = np.abs(f - np.median(f)) <= TREND_CLIP * MAD_TO_SIGMA * np.median(np.abs(f - np.median(f)))
+    if keep.sum() < degree + 3:
+        keep[:] = True
+    for _ in range(TREND_PASSES):  # refit without the outliers (a smeared contact, a spike)
+        residual = f - np.polyval(np.polyfit(u[keep], f[keep], degree), u)
+        sigma = MAD_TO_SIGMA * np.median(np.abs(residual - np.median(residual)))
+        new = np.abs(residual - np.median(residual)) <= TREND_CLIP * sigma
+        if new.sum() < degree + 3 or np.array_equal(new, keep):
+            break
+        keep = new
+    return robust_scatter(residual[keep], exact)
+
+
 def plateau_windows(star, shrink: float = MEDIAN_SHRINK) -> dict:
     """ξ ranges of the left and right star plateaus of an exact solution (reference.StarState):
     left from the left wave's tail to the contact, right from the contact to the right wave's
@@ -61,7 +97,8 @@ def plateau_windows(star, shrink: float = MEDIAN_SHRINK) -> dict:
 def plateau_medians(xi, fields: dict, windows: dict, exact_at, scatter_windows: dict | None = None) -> dict:
     """Median of p, v_x, n inside each window, beside the exact value at the window centre; with
     ``scatter_windows`` (same names, e.g. ``plateau_windows(star, SCATTER_TRIM)``) also their
-    robust scatter (:func:`robust_scatter`) inside those."""
+    robust scatter (:func:`robust_scatter`, ``*_scatter``) and the scatter about a quadratic
+    trend (:func:`detrended_scatter`, ``*_detrended``) inside those."""
     out = {}
     for name, (lo, hi) in windows.items():
         sel = (xi >= lo) & (xi <= hi)
@@ -81,6 +118,7 @@ def plateau_medians(xi, fields: dict, windows: dict, exact_at, scatter_windows: 
             entry["scatter_xi_range"] = [float(slo), float(shi)]
             for k in ("p", "vx", "n"):
                 entry[k + "_scatter"] = robust_scatter(fields[k][ssel], float(centre[k][0]))
+                entry[k + "_detrended"] = detrended_scatter(xi[ssel], fields[k][ssel], float(centre[k][0]))
             # in units of c: defined also where v* = 0 (symmetric collisions)
             entry["vx_scatter_abs"] = robust_scatter(fields["vx"][ssel], 1.0)
         out[name] = entry
@@ -95,13 +133,14 @@ RULE_SCATTER_GROWTH = 1.1
 RULE_MIN_PARTICLES = 10
 
 
-def resolution_breaches(runs: list, quantities=("n", "p", "vx")) -> list:
+def resolution_breaches(runs: list, quantities=("n", "p", "vx"), measure: str = "scatter") -> list:
     """Where errors grow with resolution, for runs of one problem: dicts with ``n_left``, ``l1``
     and ``plateaus`` (as in summary.json).  Consecutive resolutions are compared: L1 must not
-    grow, and a star-plateau scatter counts as growing when it exceeds RULE_SCATTER_GROWTH × the
-    previous value and RULE_SCATTER_FLOOR (below a 0.1 % scatter a plateau is quiet and the
-    sampling noise of the MAD dominates); plateaus with fewer than RULE_MIN_PARTICLES particles in
-    either scatter window are not compared.  Returns one sentence per breach."""
+    grow, and a star-plateau ``measure`` (``scatter``, or ``detrended``: the scatter about the
+    quadratic trend) counts as growing when it exceeds RULE_SCATTER_GROWTH × the previous value
+    and RULE_SCATTER_FLOOR (below a 0.1 % scatter a plateau is quiet and the sampling noise of the
+    MAD dominates); plateaus with fewer than RULE_MIN_PARTICLES particles in either scatter window
+    are not compared.  Returns one sentence per breach."""
     runs = sorted(runs, key=lambda r: r["n_left"])
     out = []
     for a, b in zip(runs, runs[1:]):
@@ -115,9 +154,9 @@ def resolution_breaches(runs: list, quantities=("n", "p", "vx")) -> list:
             if min(pa[side].get("scatter_particles") or 0, pb[side].get("scatter_particles") or 0) < RULE_MIN_PARTICLES:
                 continue
             for q in quantities:
-                sa, sb = pa[side].get(q + "_scatter"), pb[side].get(q + "_scatter")
+                sa, sb = pa[side].get(f"{q}_{measure}"), pb[side].get(f"{q}_{measure}")
                 if sa is not None and sb is not None and sb > RULE_SCATTER_GROWTH * sa and sb > RULE_SCATTER_FLOOR:
-                    out.append(f"{side} scatter({q}) {100 * sa:.3g} % → {100 * sb:.3g} % {span}")
+                    out.append(f"{side} {measure}({q}) {100 * sa:.3g} % → {100 * sb:.3g} % {span}")
     return out
 
 

@@ -19,6 +19,10 @@ The rule checked per case, across its resolutions in increasing order
   previous one counts only where it exceeds 10⁻³ (below a 0.1 % scatter the plateau is quiet and
   the sampling noise of the MAD dominates).
 
+The same rule is checked a second time with the scatter about a quadratic trend across the window
+(``*_detrended``), which leaves out a smooth profile that the plateau has not yet shed; both lists
+of breaches are printed and stored.
+
 The markdown table and the list of cases that break the rule are printed and stored in the JSON.
 """
 import argparse
@@ -56,6 +60,7 @@ def run_row(case: literature.Case, n_left: int, numerics: dict) -> dict:
             plateaus[side][q + "_exact"] = e.get(q + "_exact")
             plateaus[side][q + "_relerr"] = e.get(q + "_relerr")
             plateaus[side][q + "_scatter"] = e.get(q + "_scatter")
+            plateaus[side][q + "_detrended"] = e.get(q + "_detrended")
         plateaus[side]["vx_scatter_abs"] = e.get("vx_scatter_abs")
         plateaus[side]["vx_abserr"] = e.get("vx_abserr")
     return {"key": key(case.name, n_left, numerics), "case": case.name, "source": case.source,
@@ -69,9 +74,10 @@ def run_row(case: literature.Case, n_left: int, numerics: dict) -> dict:
             "max_lorentz": d.get("max_lorentz")}
 
 
-def check_rule(rows: list) -> list:
-    """The rule's breaches for one case's completed rows (:func:`diagnostics.resolution_breaches`)."""
-    return diagnostics.resolution_breaches([r for r in rows if r["status"] == "completed"])
+def check_rule(rows: list, measure: str = "scatter") -> list:
+    """The rule's breaches for one case's completed rows (:func:`diagnostics.resolution_breaches`),
+    with the plateau ``measure`` ``scatter`` or ``detrended``."""
+    return diagnostics.resolution_breaches([r for r in rows if r["status"] == "completed"], measure=measure)
 
 
 def _pct(v):
@@ -86,7 +92,7 @@ def _cell(e, q, suffix, absolute, fmt):
 
 
 def table(rows: Rows) -> str:
-    lines = ["| case | n_left | particles | steps | side | p*, v*, n* median err % | scatter n / P / vˣ % | "
+    lines = ["| case | n_left | particles | steps | side | p*, v*, n* median err % | scatter n / P / vˣ % (detrended) | "
              "L1 n / P / vˣ |", "|---|---|---|---|---|---|---|---|"]
     for r in sorted(rows.values(), key=lambda r: (r["case"], r["n_left"])):
         if r["status"] != "completed":
@@ -98,6 +104,7 @@ def table(rows: Rows) -> str:
             e = r["plateaus"][side]
             med = ", ".join(_cell(e, q, "_relerr", "vx_abserr", "|Δv| {:.2g}") for q in ("p", "vx", "n"))
             sc = " / ".join(_cell(e, q, "_scatter", "vx_scatter_abs", "{:.2g} c") for q in QUANTITIES)
+            sc += " (" + " / ".join(_pct(e.get(q + "_detrended")) for q in QUANTITIES) + ")"
             head = f"| {r['case']} | {r['n_left']} | {r['particles']} | {r['steps']}" if k == 0 else "| | | |"
             lines.append(f"{head} | {side} | {med} | {sc} | {l1s if k == 0 else ''} |")
     return "\n".join(lines)
@@ -131,18 +138,19 @@ def main(argv=None):
                 r = rows.put(run_row(case, n_left, numerics))
                 print(f"{k}: {r['status']} {r['steps']} steps {r['wall_seconds']:.0f} s", flush=True)
     print(table(rows))
-    breaches = {}
+    breaches = {"scatter": {}, "detrended": {}}
     for name in sorted({r["case"] for r in rows.values()}):
         for num in {tuple(sorted(r["numerics"].items())) for r in rows.values() if r["case"] == name}:
             sel = [r for r in rows.values() if r["case"] == name and tuple(sorted(r["numerics"].items())) == num]
-            b = check_rule(sel)
             label = name + "".join(f" {k}={v}" for k, v in num)
-            breaches[label] = b
-    print("\nrule (L1 and plateau scatter must not grow with resolution):")
-    for label, b in breaches.items():
-        print(f"  {label}: " + ("holds" if not b else "BROKEN: " + "; ".join(b)))
-    rows.put({"key": "rule", "breaches": breaches, "scatter_floor": diagnostics.RULE_SCATTER_FLOOR,
-              "scatter_growth": diagnostics.RULE_SCATTER_GROWTH})
+            for measure in breaches:
+                breaches[measure][label] = check_rule(sel, measure)
+    for measure, what in (("scatter", "plateau scatter"), ("detrended", "scatter about the quadratic trend")):
+        print(f"\nrule (L1 and the {what} must not grow with resolution):")
+        for label, b in breaches[measure].items():
+            print(f"  {label}: " + ("holds" if not b else "BROKEN: " + "; ".join(b)))
+    rows.put({"key": "rule", "breaches": breaches["scatter"], "breaches_detrended": breaches["detrended"],
+              "scatter_floor": diagnostics.RULE_SCATTER_FLOOR, "scatter_growth": diagnostics.RULE_SCATTER_GROWTH})
 
 
 if __name__ == "__main__":

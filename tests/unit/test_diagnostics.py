@@ -74,3 +74,32 @@ def test_scatter_window_is_trimmed_by_a_fifth():
     # the same noise spread over the whole tube is seen
     star, xi, fields = _profile(0.1, np.random.default_rng(7))
     assert all(abs(e["n_scatter"] / 0.1 - 1.0) < 0.05 for e in _plateaus(star, xi, fields).values())
+
+
+def test_detrended_scatter_removes_a_smooth_profile_but_keeps_waves_and_noise():
+    """A ramp and bend across the window (a shell not yet at its self-similar state) raise the
+    robust scatter but not the scatter about a quadratic trend; a sound wave of a third of the
+    window, or white noise, is seen by both."""
+    xi = np.linspace(0.3, 0.4, 300)
+    u = (xi - 0.35) / 0.05
+    ramp = 4.0 * (1.0 + 0.05 * u + 0.02 * u ** 2)
+    assert diagnostics.robust_scatter(ramp, 4.0) > 0.03
+    assert diagnostics.detrended_scatter(xi, ramp, 4.0) < 1e-12
+    for waves, kept in ((3, (0.85, 1.0)), (6, (0.95, 1.0))):  # wavelengths across the window
+        wave = 4.0 * (1.0 + 0.01 * np.sin(np.pi * waves * u + 0.3))
+        ratio = diagnostics.detrended_scatter(xi, wave, 4.0) / diagnostics.robust_scatter(wave, 4.0)
+        assert kept[0] < ratio < kept[1], (waves, ratio)
+    noisy = ramp + 4.0 * 0.01 * np.random.default_rng(9).standard_normal(xi.size)
+    assert abs(diagnostics.detrended_scatter(xi, noisy, 4.0) / 0.01 - 1.0) < 0.15
+    assert diagnostics.detrended_scatter(xi[:4], ramp[:4], 4.0) is None
+    # a tenth of the window at a fifth of the value (a smeared contact) does not bend the trend
+    edge = noisy.copy()
+    edge[:30] = 0.8
+    assert abs(diagnostics.detrended_scatter(xi, edge, 4.0) / 0.01 - 1.0) < 0.15
+
+
+def test_plateaus_report_the_detrended_scatter():
+    star, xi, fields = _profile(0.01, np.random.default_rng(5))
+    for entry in _plateaus(star, xi, fields).values():
+        for k in ("n", "p", "vx"):
+            assert abs(entry[k + "_detrended"] / 0.01 - 1.0) < 0.05, (k, entry[k + "_detrended"])

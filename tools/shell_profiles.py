@@ -1,0 +1,100 @@
+"""Profiles of the right star plateau (the shocked shell) of literature Riemann problems, per resolution.
+
+    python tools/shell_profiles.py [--cases kis25_t5_vt0.9:400,800,1600 mm03_p2:200,400]
+                                   [--out docs/results/shell_profiles.json]
+                                   [--figure docs/figures/shell_profiles.png]
+
+Each case of :mod:`taichi_srsph.riemann.literature` runs as in ``tools/riemann_suite.py`` (the
+``riemann1d`` scene, equal ν, default numerics) at each ``n_left`` given.  Over the scatter window
+of the right plateau (its central 60 % in ξ = x/t, :data:`taichi_srsph.diagnostics.SCATTER_TRIM`)
+it stores ξ and n, P, vˣ of every particle divided by the exact star values, with the plateau
+scatter and the scatter about the quadratic trend (:func:`taichi_srsph.diagnostics.detrended_scatter`),
+and draws the profiles one above the other: a plateau whose scatter grows with resolution shows
+there whether it carries particle-scale noise or a smooth profile.  Cases already in the output
+file are kept and skipped.
+"""
+import argparse
+import os
+import sys
+
+import numpy as np
+
+from taichi_srsph import diagnostics, runner
+from taichi_srsph.riemann import literature, reference
+from taichi_srsph.study import Rows
+
+HERE = os.path.dirname(__file__)
+DEFAULT_CASES = ("kis25_t5_vt0.9:400,800,1600", "mm03_p2:200,400")
+QUANTITIES = (("n", "n_r_star"), ("p", "p_star"), ("vx", "v_star"))
+
+
+def profile(case: literature.Case, n_left: int) -> dict:
+    """The right-plateau window of one run: ξ and the fields over the exact star values."""
+    r = runner.run_scene("riemann1d", case.overrides(n_left))
+    s = r.summary
+    star = case.star()
+    lo, hi = diagnostics.plateau_windows(star, diagnostics.SCATTER_TRIM)["right"]
+    xi = (r.state["x"][:, 0] - 0.0) / s["time"]  # literature cases put the discontinuity at x = 0
+    sel = np.flatnonzero((xi >= lo) & (xi <= hi))
+    sel = sel[np.argsort(xi[sel])]
+    fields = {"n": r.state["n"], "p": r.state["p"], "vx": r.state["vel"][:, 0]}
+    row = {"key": f"{case.name} n_left={n_left}", "case": case.name, "source": case.source, "n_left": n_left,
+           "status": s["status"], "steps": s["steps"], "time": s["time"], "xi_window": [lo, hi],
+           "xi": xi[sel].tolist()}
+    for q, attr in QUANTITIES:
+        exact = getattr(star, attr)
+        row[q] = (fields[q][sel] / exact).tolist()
+        row[q + "_scatter"] = diagnostics.robust_scatter(fields[q][sel], exact)
+        row[q + "_detrended"] = diagnostics.detrended_scatter(xi[sel], fields[q][sel], exact)
+    return row
+
+
+def figure(rows: Rows, path: str):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    cases = sorted({r["case"] for r in rows.values()})
+    fig, axes = plt.subplots(len(cases), 2, figsize=(10, 3.4 * len(cases)), squeeze=False)
+    for i, name in enumerate(cases):
+        for r in sorted((r for r in rows.values() if r["case"] == name), key=lambda r: r["n_left"]):
+            lo, hi = r["xi_window"]
+            u = (np.asarray(r["xi"]) - lo) / (hi - lo)
+            for ax, q in zip(axes[i], ("n", "p")):
+                ax.plot(u, r[q], lw=1, label=f"n_left {r['n_left']}: scatter {100 * r[q + '_scatter']:.2g} %, "
+                        f"detrended {100 * r[q + '_detrended']:.2g} %")
+        for ax, q, label in zip(axes[i], ("n", "p"), ("n / n*", "P / P*")):
+            ax.axhline(1.0, color="k", lw=0.5)
+            ax.set_title(f"{name}: right plateau, {label}", fontsize=10)
+            ax.set_xlabel("position in the scatter window (ξ, 0 = contact side)")
+            ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    print(f"wrote {path}")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--cases", nargs="*", default=list(DEFAULT_CASES), metavar="CASE:N,N,...")
+    ap.add_argument("--out", default=os.path.join(HERE, "..", "docs", "results", "shell_profiles.json"))
+    ap.add_argument("--figure", default=os.path.join(HERE, "..", "docs", "figures", "shell_profiles.png"))
+    args = ap.parse_args(argv)
+    plan = []
+    for spec in args.cases:
+        name, _, counts = spec.partition(":")
+        if name not in literature.BY_NAME or not counts:
+            sys.exit(f"--cases wants CASE:N,N,... with CASE one of {', '.join(literature.BY_NAME)}; got {spec!r}")
+        plan += [(literature.BY_NAME[name], int(n)) for n in counts.split(",")]
+    rows = Rows.load(args.out, indent=None)
+    for case, n_left in plan:
+        if f"{case.name} n_left={n_left}" in rows:
+            continue
+        r = rows.put(profile(case, n_left))
+        print(f"{r['key']}: {r['status']} {r['steps']} steps; right-plateau scatter n {100 * r['n_scatter']:.3g} %, "
+              f"detrended {100 * r['n_detrended']:.3g} %", flush=True)
+    figure(rows, args.figure)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
