@@ -20,7 +20,7 @@ import sys
 import numpy as np
 
 from taichi_srsph import diagnostics, runner
-from taichi_srsph.riemann import literature, reference
+from taichi_srsph.riemann import literature
 from taichi_srsph.study import Rows
 
 HERE = os.path.dirname(__file__)
@@ -34,7 +34,7 @@ def profile(case: literature.Case, n_left: int) -> dict:
     s = r.summary
     star = case.star()
     lo, hi = diagnostics.plateau_windows(star, diagnostics.SCATTER_TRIM)["right"]
-    xi = (r.state["x"][:, 0] - 0.0) / s["time"]  # literature cases put the discontinuity at x = 0
+    xi = (r.state["x"][:, 0] - s["parameters"]["x0"]) / s["time"]
     sel = np.flatnonzero((xi >= lo) & (xi <= hi))
     sel = sel[np.argsort(xi[sel])]
     fields = {"n": r.state["n"], "p": r.state["p"], "vx": r.state["vel"][:, 0]}
