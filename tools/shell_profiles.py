@@ -1,6 +1,6 @@
 """Profiles of the right star plateau (the shocked shell) of literature Riemann problems, per resolution.
 
-    python tools/shell_profiles.py [--cases kis25_t5_vt0.9:400,800,1600 mm03_p2:200,400]
+    python tools/shell_profiles.py [--cases kis25_t5_vt0.9:400,800,1600 mm03_p2:200,400,800,1600]
                                    [--out docs/results/shell_profiles.json]
                                    [--figure docs/figures/shell_profiles.png]
 
@@ -24,7 +24,7 @@ from taichi_srsph.riemann import literature
 from taichi_srsph.study import Rows
 
 HERE = os.path.dirname(__file__)
-DEFAULT_CASES = ("kis25_t5_vt0.9:400,800,1600", "mm03_p2:200,400")
+DEFAULT_CASES = ("kis25_t5_vt0.9:400,800,1600", "mm03_p2:200,400,800,1600")
 QUANTITIES = (("n", "n_r_star"), ("p", "p_star"), ("vx", "v_star"))
 
 
