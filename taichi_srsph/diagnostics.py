@@ -66,14 +66,15 @@ def detrended_scatter(xi, values, exact: float, degree: int = TREND_DEGREE) -> f
         return None
     centre, half = 0.5 * (xi.max() + xi.min()), 0.5 * (xi.max() - xi.min()) or 1.0
     u = (xi - centre) / half  # a well-conditioned abscissa on [-1, 1]
-    # start from the values within TREND_CLIP robust standard deviations of their median
-    keep = np.abs(f - np.median(f)) <= TREND_CLIP * MAD_TO_SIGMA * np.median(np.abs(f - np.median(f)))
+    def inliers(r):  # within TREND_CLIP robust standard deviations of the median
+        return np.abs(r - np.median(r)) <= TREND_CLIP * robust_scatter(r, 1.0)
+
+    keep = inliers(f)  # the first fit leaves out the values far from the plateau's median
     if keep.sum() < degree + 3:
         keep[:] = True
     for _ in range(TREND_PASSES):  # refit without the outliers (a smeared contact, a spike)
         residual = f - np.polyval(np.polyfit(u[keep], f[keep], degree), u)
-        sigma = MAD_TO_SIGMA * np.median(np.abs(residual - np.median(residual)))
-        new = np.abs(residual - np.median(residual)) <= TREND_CLIP * sigma
+        new = inliers(residual)
         if new.sum() < degree + 3 or np.array_equal(new, keep):
             break
         keep = new

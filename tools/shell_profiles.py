@@ -8,7 +8,8 @@ Each case of :mod:`taichi_srsph.riemann.literature` runs as in ``tools/riemann_s
 ``riemann1d`` scene, equal ν, default numerics) at each ``n_left`` given.  Over the scatter window
 of the right plateau (its central 60 % in ξ = x/t, :data:`taichi_srsph.diagnostics.SCATTER_TRIM`)
 it stores ξ and n, P, vˣ of every particle divided by the exact star values, with the plateau
-scatter and the scatter about the quadratic trend (:func:`taichi_srsph.diagnostics.detrended_scatter`),
+scatter and the scatter about the quadratic trend that the run's summary reports for it
+(:func:`taichi_srsph.diagnostics.detrended_scatter`),
 and draws the profiles one above the other: a plateau whose scatter grows with resolution shows
 there whether it carries particle-scale noise or a smooth profile.  Cases already in the output
 file are kept and skipped.
@@ -19,7 +20,7 @@ import sys
 
 import numpy as np
 
-from taichi_srsph import diagnostics, runner
+from taichi_srsph import runner
 from taichi_srsph.riemann import literature
 from taichi_srsph.study import Rows
 
@@ -28,24 +29,29 @@ DEFAULT_CASES = ("kis25_t5_vt0.9:400,800,1600", "mm03_p2:200,400,800,1600")
 QUANTITIES = (("n", "n_r_star"), ("p", "p_star"), ("vx", "v_star"))
 
 
+def key(case: literature.Case, n_left: int) -> str:
+    return f"{case.name} n_left={n_left}"
+
+
 def profile(case: literature.Case, n_left: int) -> dict:
-    """The right-plateau window of one run: ξ and the fields over the exact star values."""
+    """The right-plateau window of one run: ξ and the fields over the exact star values, with
+    the window's scatter and detrended scatter as the run's summary reports them."""
     r = runner.run_scene("riemann1d", case.overrides(n_left))
     s = r.summary
-    star = case.star()
-    lo, hi = diagnostics.plateau_windows(star, diagnostics.SCATTER_TRIM)["right"]
+    plateau = s["diagnostics"]["plateaus"]["right"]
+    lo, hi = plateau["scatter_xi_range"]
     xi = (r.state["x"][:, 0] - s["parameters"]["x0"]) / s["time"]
     sel = np.flatnonzero((xi >= lo) & (xi <= hi))
     sel = sel[np.argsort(xi[sel])]
     fields = {"n": r.state["n"], "p": r.state["p"], "vx": r.state["vel"][:, 0]}
-    row = {"key": f"{case.name} n_left={n_left}", "case": case.name, "source": case.source, "n_left": n_left,
+    row = {"key": key(case, n_left), "case": case.name, "source": case.source, "n_left": n_left,
            "status": s["status"], "steps": s["steps"], "time": s["time"], "xi_window": [lo, hi],
            "xi": xi[sel].tolist()}
+    star = case.star()
     for q, attr in QUANTITIES:
-        exact = getattr(star, attr)
-        row[q] = (fields[q][sel] / exact).tolist()
-        row[q + "_scatter"] = diagnostics.robust_scatter(fields[q][sel], exact)
-        row[q + "_detrended"] = diagnostics.detrended_scatter(xi[sel], fields[q][sel], exact)
+        row[q] = (fields[q][sel] / getattr(star, attr)).tolist()
+        row[q + "_scatter"] = plateau[q + "_scatter"]
+        row[q + "_detrended"] = plateau[q + "_detrended"]
     return row
 
 
@@ -83,12 +89,12 @@ def main(argv=None):
     plan = []
     for spec in args.cases:
         name, _, counts = spec.partition(":")
-        if name not in literature.BY_NAME or not counts:
+        if name not in literature.BY_NAME or not all(n.isdigit() for n in counts.split(",")):
             sys.exit(f"--cases wants CASE:N,N,... with CASE one of {', '.join(literature.BY_NAME)}; got {spec!r}")
         plan += [(literature.BY_NAME[name], int(n)) for n in counts.split(",")]
     rows = Rows.load(args.out, indent=None)
     for case, n_left in plan:
-        if f"{case.name} n_left={n_left}" in rows:
+        if key(case, n_left) in rows:
             continue
         r = rows.put(profile(case, n_left))
         print(f"{r['key']}: {r['status']} {r['steps']} steps; right-plateau scatter n {100 * r['n_scatter']:.3g} %, "
